@@ -1,0 +1,77 @@
+cmake_minimum_required(VERSION 3.20)
+project(medial VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Certified medial points and medial geometry of closed triangle meshes")
+
+option(MEDIAL_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MEDIAL_BUILD_BENCH "Build the benchmarks" ON)
+option(MEDIAL_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# All dependencies are Debian 12 packages (scripts/install-deps.sh); nothing is downloaded.
+find_package(embree 3 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(assimp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+include(GNUInstallDirs)
+
+function(medial_set_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                         -Wno-sign-conversion)
+  if(MEDIAL_WARNINGS_AS_ERRORS)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+add_library(medial
+  src/mesh/triangle_mesh.cpp
+  src/mesh/read_mesh.cpp
+  src/mesh/validate_mesh.cpp
+  src/distance/distance_query.cpp
+  src/detect/voxel_grid.cpp
+  src/detect/sphere_directions.cpp
+  src/detect/detect_medial_voxels.cpp
+  src/sample/retract.cpp
+  src/sample/medial_points.cpp
+  src/output/write_points_ply.cpp
+  src/output/atomic_file.cpp
+)
+add_library(medial::medial ALIAS medial)
+target_compile_features(medial PUBLIC cxx_std_17)
+target_include_directories(medial
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(medial PRIVATE embree TBB::tbb assimp::assimp)
+set_target_properties(medial PROPERTIES POSITION_INDEPENDENT_CODE ON)
+medial_set_warnings(medial)
+
+add_executable(medial_cli
+  apps/medial/main.cpp
+  apps/medial/validate_command.cpp
+  apps/medial/points_command.cpp
+  apps/medial/cli_support.cpp
+)
+set_target_properties(medial_cli PROPERTIES OUTPUT_NAME medial)
+target_link_libraries(medial_cli PRIVATE medial::medial TBB::tbb CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
+target_compile_definitions(medial_cli PRIVATE MEDIAL_VERSION="${PROJECT_VERSION}")
+medial_set_warnings(medial_cli)
+
+install(TARGETS medial medial_cli EXPORT medialTargets
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/medial DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+if(MEDIAL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MEDIAL_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,93 @@
+// Exact closest-point queries against a closed triangle mesh.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "medial/mesh/triangle_mesh.h"
+#include "medial/vec3.h"
+
+namespace medial {
+
+// Where on its triangle a closest point lies.
+enum class Feature : uint8_t {
+  Face = 0,    // interior of the triangle
+  Edge = 1,    // on an edge, excluding its end vertices
+  Vertex = 2,  // on a vertex
+};
+
+// The closest point B(p) of the mesh to a query point p (spec section 1).
+struct ClosestPoint {
+  Vec3 point;                       // B(p), the foot point, model units
+  double distance = 0.0;            // D(p) = |p - B(p)|, model units
+  int32_t triangle = -1;            // a triangle attaining the distance (lowest index on ties)
+  Feature feature = Feature::Face;  // the feature of `triangle` that holds B(p)
+  // The feature's mesh vertices: for Edge the sorted pair, for Vertex {v, -1}, for Face {-1, -1}.
+  std::array<int32_t, 2> feature_vertices{-1, -1};
+  bool inside = false;              // p lies strictly inside the solid
+};
+
+// Closest points, distances and inside/outside for a closed, outward-oriented mesh
+// (one that prepare_mesh() accepted), in double precision.
+//
+// Built once per mesh (an Embree BVH over float bounds that only culls; every distance
+// is computed exactly in double on the mesh's own vertices, so results equal a brute
+// force over all triangles). All query methods are const and thread-safe.
+//
+// Inside/outside: from the closest triangle's normal when B(p) is interior to it (exact
+// for a closed manifold mesh), otherwise by ray parity, the majority of three rays.
+// A point on the surface (D = 0) is outside.
+class DistanceQuery {
+ public:
+  explicit DistanceQuery(const TriangleMesh& mesh);
+  ~DistanceQuery();
+  DistanceQuery(DistanceQuery&&) noexcept;
+  DistanceQuery& operator=(DistanceQuery&&) noexcept;
+  DistanceQuery(const DistanceQuery&) = delete;
+  DistanceQuery& operator=(const DistanceQuery&) = delete;
+
+  const TriangleMesh& mesh() const;
+  const BoundingBox& bbox() const;
+
+  // B(p) over the whole mesh.
+  ClosestPoint closest_point(const Vec3& p) const;
+
+  // B(p) over the whole mesh, given a triangle that is probably close (the previous
+  // query's, the paper's "temporal coherence"): its distance starts the search radius.
+  ClosestPoint closest_point(const Vec3& p, int32_t hint_triangle) const;
+
+  // B(p) over `candidates` only, by brute force. Unchecked precondition: the candidates
+  // contain a closest triangle of p (spec 2.3 guarantees it inside a sphere's ball).
+  ClosestPoint closest_point(const Vec3& p, const std::vector<int32_t>& candidates) const;
+
+  // Batch form, parallel over points; out[i] = closest_point(points[i]).
+  std::vector<ClosestPoint> closest_points(const std::vector<Vec3>& points) const;
+
+  // Triangles whose distance to c is at most `radius`, ascending. Spec 2.3: with
+  // radius = D(c) + 2 rho they contain the closest triangle of every point of the ball
+  // B(c, rho). Returns false (and leaves `out` partial) once more than `max_count` match.
+  bool triangles_within(const Vec3& c, double radius, size_t max_count,
+                        std::vector<int32_t>& out) const;
+
+  // Ray parity, majority of three fixed directions. Exact up to float ray casting.
+  bool inside_by_parity(const Vec3& p) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Exact closest point of triangle (a, b, c) to p (Ericson, Real-Time Collision
+// Detection, 5.1.5), with the feature that holds it: `local` is the triangle corner
+// (0..2) for Vertex, the edge (i, i+1 mod 3) index for Edge, -1 for Face.
+struct TrianglePoint {
+  Vec3 point;
+  Feature feature = Feature::Face;
+  int8_t local = -1;
+};
+TrianglePoint closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b,
+                                        const Vec3& c);
+
+}  // namespace medial

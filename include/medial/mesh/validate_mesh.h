@@ -1,0 +1,65 @@
+// Checking that a mesh bounds a solid, and preparing it for the pipeline.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "medial/mesh/triangle_mesh.h"
+
+namespace medial {
+
+// What validate_mesh() found. Counts are exact; the `first_*` lists hold up to
+// kMaxListed offending elements in ascending order, for error messages.
+struct MeshReport {
+  static constexpr int kMaxListed = 5;
+
+  int64_t vertices = 0;                // as stored, referenced or not
+  int64_t triangles = 0;
+  int64_t unreferenced_vertices = 0;   // stored but used by no triangle (harmless)
+  int64_t components = 0;              // connected through shared vertices
+  int64_t edges = 0;                   // distinct undirected edges
+  int64_t boundary_edges = 0;          // used by exactly one triangle
+  int64_t non_manifold_edges = 0;      // used by three or more triangles
+  int64_t non_manifold_vertices = 0;   // whose triangles form more than one fan
+  int64_t misoriented_edges = 0;       // two-triangle edges traversed twice the same way
+  int64_t degenerate_triangles = 0;    // repeated index, or 2*area <= 1e-12 * longest edge^2
+  int64_t non_finite_vertices = 0;     // a NaN or infinite coordinate
+  bool consistently_oriented = false;  // closed, manifold and no misoriented edge
+  double signed_volume = 0.0;          // model units^3; > 0 for outward normals
+  int64_t genus = 0;                   // sum over components, from V - E + F; closed meshes only
+  bool genus_defined = false;          // the mesh is closed and manifold
+  BoundingBox bbox;                    // of the finite referenced vertices
+
+  std::vector<std::array<int32_t, 2>> first_boundary_edges;      // vertex pairs (a < b)
+  std::vector<std::array<int32_t, 2>> first_non_manifold_edges;  // vertex pairs (a < b)
+  std::vector<std::array<int32_t, 2>> first_misoriented_edges;   // vertex pairs (a < b)
+  std::vector<int32_t> first_non_manifold_vertices;
+  std::vector<int32_t> first_degenerate_triangles;
+  std::vector<int32_t> first_non_finite_vertices;
+
+  // Closed, manifold, consistently oriented, no degenerate triangle, all coordinates
+  // finite, non-zero volume. An inside-out mesh is usable: prepare_mesh() flips it.
+  bool usable() const;
+  // One line per problem that makes the mesh unusable, naming the count and the first
+  // offending elements, e.g. "not closed: 223 boundary edges, first at vertices 102-317, ...".
+  std::vector<std::string> problems() const;
+};
+
+// Topology and geometry checks of spec section 1.1. Never throws; O(#F log #F).
+MeshReport validate_mesh(const TriangleMesh& mesh);
+
+struct PreparedMesh {
+  TriangleMesh mesh;               // outward oriented, unreferenced vertices removed
+  MeshReport report;               // of the mesh as given
+  bool flipped = false;            // it was inside-out and every triangle was reversed
+  int64_t removed_unreferenced_vertices = 0;
+};
+
+// Validates the mesh and makes it ready for DistanceQuery: removes unreferenced vertices
+// and reverses every triangle of a consistently oriented mesh with negative volume.
+// Throws InvalidInputError listing every problem of report.problems() when unusable.
+PreparedMesh prepare_mesh(TriangleMesh mesh);
+
+}  // namespace medial

@@ -1,0 +1,96 @@
+// The medial point cloud and the whole points pipeline: detect, retract, select.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "medial/detect/detect_medial_voxels.h"
+#include "medial/vec3.h"
+
+namespace medial {
+
+class DistanceQuery;
+
+// Medial points as a struct of arrays; entry n of every array describes point n.
+// Points are sorted by their voxel (i, j, k).
+struct MedialPoints {
+  std::vector<Vec3> position;      // x, within epsilon of the medial surface, model units
+  std::vector<double> radius;      // r = D(x) = |spoke_a|, model units
+  std::vector<double> object_angle;  // theta = (1/2) angle(spoke_a, spoke_b), radians [0, pi/2]
+  std::vector<Vec3> spoke_a;       // U_a = B(x) - x, to the foot point on x's side
+  std::vector<Vec3> spoke_b;       // U_b, length r, towards the foot point past the surface
+  std::vector<VoxelIndex> voxel;   // the finest voxel holding x
+
+  size_t size() const { return position.size(); }
+};
+
+// Which salient point of a voxel is kept.
+enum class PointChoice : uint8_t {
+  FirstAccepted = 0,    // the first accepted sample in direction order (spec 4.1.7)
+  LargestObjectAngle,   // the accepted candidate with the largest object angle
+};
+
+struct MedialPointsOptions {
+  // Finest voxels along the longest bounding-box side. Ignored when voxel_size is set.
+  // Range [4, 8192].
+  int32_t resolution = 256;
+  // h, edge of a finest voxel, model units. Overrides resolution when set.
+  std::optional<double> voxel_size;
+  // RETRACT tolerance, model units: every point is within epsilon of the medial
+  // surface. When unset, epsilon_rel_voxel * h.
+  std::optional<double> epsilon;
+  double epsilon_rel_voxel = 0.01;
+  // A point is salient when its object angle is at least min_object_angle (radians)
+  // OR its radius is at least min_radius (model units; when unset,
+  // min_radius_rel_bbox * the longest bounding-box side).
+  double min_object_angle = 0.3;
+  std::optional<double> min_radius;
+  double min_radius_rel_bbox = 0.25;
+  PointChoice choice = PointChoice::FirstAccepted;
+  DetectOptions detect;
+
+  // Throws InvalidInputError naming the first field out of range.
+  void validate() const;
+};
+
+// Why candidate medial points were not kept (counts over all samples of all voxels).
+struct RejectionCounts {
+  int64_t sample_outside = 0;       // sphere sample p outside the solid
+  int64_t no_reentry = 0;           // the ray p + gamma g leaves the sphere at once (gamma <= 0)
+  int64_t far_end_outside = 0;      // the re-entry point q lies outside the solid
+  int64_t same_gradient = 0;        // B(p) = B(q): no medial point on (p, q)
+  int64_t too_close_to_boundary = 0;  // retracted radius below 2 epsilon
+  int64_t outside_voxel = 0;        // retracted point in a neighbouring voxel
+  int64_t not_salient = 0;          // object angle and radius both below threshold
+};
+
+struct StageTimes {
+  double distance_query_s = 0.0;  // BVH build
+  double detect_s = 0.0;
+  double retract_s = 0.0;
+};
+
+struct MedialPointsResult {
+  MedialPoints points;
+  DetectResult detect;
+  RejectionCounts rejected;
+  int64_t voxels_without_point = 0;  // flagged finest voxels that produced no point
+  int64_t retractions = 0;           // RETRACT calls
+  // The resolved parameters, model units.
+  double voxel_size = 0.0;
+  double epsilon = 0.0;
+  double min_radius = 0.0;
+  double foot_tolerance = 0.0;
+  StageTimes times;
+};
+
+// The whole stage 1-2 pipeline on a prepared mesh. Parallel over voxels (TBB, in the
+// caller's task arena); the output does not depend on the thread count.
+MedialPointsResult find_medial_points(const DistanceQuery& query,
+                                      const MedialPointsOptions& options,
+                                      const ProgressCallback& progress = {});
+
+}  // namespace medial

@@ -1,0 +1,34 @@
+// RETRACT: bisection onto the medial surface along a ray of grad D (spec section 3).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "medial/distance/distance_query.h"
+#include "medial/vec3.h"
+
+namespace medial {
+
+// Foot points farther apart than this mean different gradients (spec 3.4):
+// tau_B = 1e-7 * bounding-box diagonal.
+double foot_point_tolerance(const DistanceQuery& query);
+
+struct RetractResult {
+  Vec3 point;                // x: the last bracket end before the medial surface
+  ClosestPoint near_foot;    // B(x), the foot point on x's side (spoke a = B(x) - x)
+  ClosestPoint far_foot;     // B(q) of the last bracket end past the surface
+  int32_t iterations = 0;    // bisection steps taken
+  bool far_end_inside = true;  // q stayed inside the solid
+};
+
+// Given p inside, with B(p) = p_foot, and q = p + gamma g(p) (gamma > 0) with a
+// different foot point q_foot, halves [p, q] until |p - q| <= tolerance, keeping p
+// before and q past the first medial point on the segment (the lemma of [I09]).
+// Every returned point is therefore within `tolerance` of the medial surface along
+// the ray. Closest points are taken over `candidates` when given (they must contain the
+// closest triangle of every point of the segment), otherwise over the whole mesh.
+RetractResult retract(const DistanceQuery& query, const Vec3& p, const ClosestPoint& p_foot,
+                      const Vec3& q, const ClosestPoint& q_foot, double tolerance,
+                      double foot_tolerance, const std::vector<int32_t>* candidates = nullptr);
+
+}  // namespace medial

@@ -1,0 +1,20 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Test support: analytic solids and independent oracles (brute force, closed forms).
+file(GLOB MEDIAL_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+file(GLOB MEDIAL_TEST_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/analytic/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+
+add_executable(medial_tests ${MEDIAL_TEST_SUPPORT} ${MEDIAL_TEST_SOURCES})
+target_include_directories(medial_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(medial_tests PRIVATE medial::medial TBB::tbb GTest::gtest GTest::gtest_main)
+target_compile_definitions(medial_tests PRIVATE
+  MEDIAL_CLI_PATH="$<TARGET_FILE:medial_cli>"
+  MEDIAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MEDIAL_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+add_dependencies(medial_tests medial_cli)
+medial_set_warnings(medial_tests)
+gtest_discover_tests(medial_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
