@@ -1,1 +1,387 @@
-// (in progress)
+// DistanceQuery: Embree's float BVH culls, exact double arithmetic decides.
+//
+// Facts this file relies on (measured in docs/decisions/distance-backend.md):
+// - rtcPointQuery calls our callback for every triangle whose float bounds meet the
+//   query sphere; computing Ericson's closest point in double on our own vertex array
+//   gives results identical to an exhaustive double brute force.
+// - The callback must return true whenever it shrinks the radius, or queries get
+//   33-350x slower.
+// - Float bounds and the float query point are off by a few ulps, so the radius is
+//   always padded by `cull_margin_`, which can only cost a few extra triangle tests.
+#include "medial/distance/distance_query.h"
+
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <unordered_map>
+
+#include "medial/errors.h"
+
+namespace medial {
+
+TrianglePoint closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b,
+                                        const Vec3& c) {
+  // Ericson, Real-Time Collision Detection, 5.1.5, with the Voronoi region recorded.
+  const Vec3 ab = b - a;
+  const Vec3 ac = c - a;
+  const Vec3 ap = p - a;
+  const double d1 = dot(ab, ap);
+  const double d2 = dot(ac, ap);
+  if (d1 <= 0.0 && d2 <= 0.0) return {a, Feature::Vertex, 0};
+
+  const Vec3 bp = p - b;
+  const double d3 = dot(ab, bp);
+  const double d4 = dot(ac, bp);
+  if (d3 >= 0.0 && d4 <= d3) return {b, Feature::Vertex, 1};
+
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
+    const double v = d1 / (d1 - d3);
+    return {a + v * ab, Feature::Edge, 0};  // edge (a, b)
+  }
+
+  const Vec3 cp = p - c;
+  const double d5 = dot(ab, cp);
+  const double d6 = dot(ac, cp);
+  if (d6 >= 0.0 && d5 <= d6) return {c, Feature::Vertex, 2};
+
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
+    const double w = d2 / (d2 - d6);
+    return {a + w * ac, Feature::Edge, 2};  // edge (c, a)
+  }
+
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return {b + w * (c - b), Feature::Edge, 1};  // edge (b, c)
+  }
+
+  const double denom = 1.0 / (va + vb + vc);
+  const double v = vb * denom;
+  const double w = vc * denom;
+  return {a + ab * v + ac * w, Feature::Face, -1};
+}
+
+struct DistanceQuery::Impl {
+  TriangleMesh mesh;
+  BoundingBox box;
+  std::vector<Vec3> face_normal;      // unit outward normal per triangle
+  double cull_margin = 0.0;           // model units added to every float radius
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+
+  const Vec3& corner(int32_t t, int i) const {
+    return mesh.vertices[static_cast<size_t>(mesh.triangles[static_cast<size_t>(t)][i])];
+  }
+
+  // Fills `feature_vertices` and `inside` of a closest point found for p.
+  void finish(const Vec3& p, const TrianglePoint& tp, ClosestPoint& cp) const;
+  bool parity_inside(const Vec3& p) const;
+};
+
+namespace {
+
+// Round a double radius up to a float that is certainly not smaller.
+float float_radius(double r) {
+  if (!(r < static_cast<double>(FLT_MAX))) return INFINITY;
+  const float f = static_cast<float>(r);
+  return static_cast<double>(f) >= r ? f : std::nextafter(f, INFINITY);
+}
+
+struct ClosestSearch {
+  const DistanceQuery::Impl* impl;
+  Vec3 p;
+  double best_d2;
+  int32_t best_triangle;
+  TrianglePoint best_point;
+};
+
+// Lexicographic (distance, triangle index) order makes the winner independent of the
+// BVH's traversal order, and so of threads and build details.
+inline bool improves(double d2, int32_t t, double best_d2, int32_t best_t) {
+  return d2 < best_d2 || (d2 == best_d2 && t < best_t);
+}
+
+bool closest_callback(RTCPointQueryFunctionArguments* args) {
+  auto* search = static_cast<ClosestSearch*>(args->userPtr);
+  const auto t = static_cast<int32_t>(args->primID);
+  const DistanceQuery::Impl& impl = *search->impl;
+  const TrianglePoint tp =
+      closest_point_on_triangle(search->p, impl.corner(t, 0), impl.corner(t, 1), impl.corner(t, 2));
+  const double d2 = squared_norm(tp.point - search->p);
+  if (!improves(d2, t, search->best_d2, search->best_triangle)) return false;
+  search->best_d2 = d2;
+  search->best_triangle = t;
+  search->best_point = tp;
+  args->query->radius = float_radius(std::sqrt(d2) + impl.cull_margin);
+  return true;
+}
+
+struct RangeSearch {
+  const DistanceQuery::Impl* impl;
+  Vec3 c;
+  double radius2;
+  size_t max_count;
+  std::vector<int32_t>* out;
+  bool overflow;
+};
+
+bool range_callback(RTCPointQueryFunctionArguments* args) {
+  auto* search = static_cast<RangeSearch*>(args->userPtr);
+  if (search->overflow) return false;
+  const auto t = static_cast<int32_t>(args->primID);
+  const DistanceQuery::Impl& impl = *search->impl;
+  const TrianglePoint tp =
+      closest_point_on_triangle(search->c, impl.corner(t, 0), impl.corner(t, 1), impl.corner(t, 2));
+  if (squared_norm(tp.point - search->c) > search->radius2) return false;
+  search->out->push_back(t);
+  if (search->out->size() > search->max_count) {
+    search->overflow = true;
+    args->query->radius = 0.0f;  // ends the traversal
+    return true;
+  }
+  return false;
+}
+
+// Ray parity: every hit is recorded and rejected so that traversal goes on.
+struct ParityContext {
+  RTCIntersectContext context;  // first member: Embree hands us a pointer to it
+  float t[256];
+  int count;
+  bool overflow;
+};
+
+void parity_filter(const RTCFilterFunctionNArguments* args) {
+  auto* ctx = reinterpret_cast<ParityContext*>(args->context);
+  if (ctx->count < 256) {
+    ctx->t[ctx->count++] = RTCRayN_tfar(args->ray, args->N, 0);
+  } else {
+    ctx->overflow = true;
+  }
+  args->valid[0] = 0;
+}
+
+}  // namespace
+
+void DistanceQuery::Impl::finish(const Vec3& p, const TrianglePoint& tp, ClosestPoint& cp) const {
+  const auto& tri = mesh.triangles[static_cast<size_t>(cp.triangle)];
+  cp.feature = tp.feature;
+  if (tp.feature == Feature::Vertex) {
+    cp.feature_vertices = {tri[tp.local], -1};
+  } else if (tp.feature == Feature::Edge) {
+    const int32_t u = tri[tp.local];
+    const int32_t v = tri[(tp.local + 1) % 3];
+    cp.feature_vertices = {std::min(u, v), std::max(u, v)};
+  } else {
+    cp.feature_vertices = {-1, -1};
+  }
+  if (cp.distance == 0.0) {
+    cp.inside = false;
+  } else if (tp.feature == Feature::Face) {
+    // Foot point interior to a face: p lies on the face's normal line, and the face
+    // normal's side is exact for a closed manifold mesh.
+    cp.inside = dot(p - cp.point, face_normal[static_cast<size_t>(cp.triangle)]) < 0.0;
+  } else {
+    // Edge and vertex foot points: pseudo-normals fail where one-rings fold
+    // (0.004-0.08 % of points on scanned meshes), ray parity does not.
+    cp.inside = parity_inside(p);
+  }
+}
+
+bool DistanceQuery::Impl::parity_inside(const Vec3& p) const {
+  // Three fixed, irrational-looking directions: a ray along an axis or a diagonal would
+  // run along edges of axis-aligned meshes.
+  static const Vec3 kDirections[3] = {normalized(Vec3{0.5773, 0.3161, 0.7527}),
+                                      normalized(Vec3{-0.6211, 0.7394, -0.2593}),
+                                      normalized(Vec3{0.1487, -0.8369, -0.5268})};
+  int votes = 0;
+  for (const Vec3& d : kDirections) {
+    ParityContext ctx;
+    rtcInitIntersectContext(&ctx.context);
+    ctx.count = 0;
+    ctx.overflow = false;
+    RTCRayHit rh{};
+    rh.ray.org_x = static_cast<float>(p.x);
+    rh.ray.org_y = static_cast<float>(p.y);
+    rh.ray.org_z = static_cast<float>(p.z);
+    rh.ray.dir_x = static_cast<float>(d.x);
+    rh.ray.dir_y = static_cast<float>(d.y);
+    rh.ray.dir_z = static_cast<float>(d.z);
+    rh.ray.tnear = 0.0f;
+    rh.ray.tfar = INFINITY;
+    rh.ray.mask = 0xFFFFFFFFu;
+    rh.ray.flags = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene, &ctx.context, &rh);
+    // A ray through a shared edge or vertex reports each incident triangle: count hits
+    // at (almost) the same distance once.
+    std::sort(ctx.t, ctx.t + ctx.count);
+    int crossings = 0;
+    const float merge = 1e-6f * static_cast<float>(box.diagonal());
+    for (int i = 0; i < ctx.count; ++i) {
+      if (i == 0 || ctx.t[i] - ctx.t[i - 1] > merge) ++crossings;
+    }
+    if (crossings % 2 == 1) ++votes;
+  }
+  return votes >= 2;
+}
+
+DistanceQuery::DistanceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.mesh = mesh;
+  if (m.mesh.triangles.empty()) throw InvalidInputError("DistanceQuery: the mesh has no triangles");
+  m.box = bounding_box(m.mesh);
+  m.face_normal.resize(m.mesh.triangles.size());
+  for (size_t t = 0; t < m.mesh.triangles.size(); ++t) {
+    const auto ti = static_cast<int32_t>(t);
+    const Vec3 n = cross(m.corner(ti, 1) - m.corner(ti, 0), m.corner(ti, 2) - m.corner(ti, 0));
+    const double len = norm(n);
+    m.face_normal[t] = len > 0.0 ? n / len : Vec3{};
+  }
+  double max_abs = 0.0;
+  for (int axis = 0; axis < 3; ++axis) {
+    max_abs = std::max({max_abs, std::abs(m.box.min[axis]), std::abs(m.box.max[axis])});
+  }
+  // Float rounding moves a vertex, the bounds and the query point by at most
+  // 2^-24 * max_abs each; 1e-6 * (max_abs + diag) covers all of them with room.
+  m.cull_margin = 1e-6 * (max_abs + m.box.diagonal());
+
+  m.device = rtcNewDevice("threads=1,set_affinity=0");
+  if (!m.device) throw NumericalError("Embree: could not create a device");
+  m.scene = rtcNewScene(m.device);
+  rtcSetSceneBuildQuality(m.scene, RTC_BUILD_QUALITY_HIGH);
+  RTCGeometry geom = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
+      geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), m.mesh.vertices.size()));
+  for (size_t i = 0; i < m.mesh.vertices.size(); ++i) {
+    vb[3 * i + 0] = static_cast<float>(m.mesh.vertices[i].x);
+    vb[3 * i + 1] = static_cast<float>(m.mesh.vertices[i].y);
+    vb[3 * i + 2] = static_cast<float>(m.mesh.vertices[i].z);
+  }
+  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+      geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), m.mesh.triangles.size()));
+  for (size_t t = 0; t < m.mesh.triangles.size(); ++t) {
+    for (int i = 0; i < 3; ++i) ib[3 * t + static_cast<size_t>(i)] = static_cast<unsigned>(m.mesh.triangles[t][i]);
+  }
+  rtcSetGeometryIntersectFilterFunction(geom, parity_filter);
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(m.scene, geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(m.scene);
+  if (rtcGetDeviceError(m.device) != RTC_ERROR_NONE) {
+    throw NumericalError("Embree: building the BVH failed");
+  }
+}
+
+DistanceQuery::~DistanceQuery() = default;
+DistanceQuery::DistanceQuery(DistanceQuery&&) noexcept = default;
+DistanceQuery& DistanceQuery::operator=(DistanceQuery&&) noexcept = default;
+
+const TriangleMesh& DistanceQuery::mesh() const { return impl_->mesh; }
+const BoundingBox& DistanceQuery::bbox() const { return impl_->box; }
+
+namespace {
+ClosestPoint run_closest(const DistanceQuery::Impl& impl, const Vec3& p, double initial_radius,
+                         RTCScene scene) {
+  ClosestSearch search{&impl, p, std::numeric_limits<double>::infinity(), -1, {}};
+  RTCPointQuery query{};
+  query.x = static_cast<float>(p.x);
+  query.y = static_cast<float>(p.y);
+  query.z = static_cast<float>(p.z);
+  query.time = 0.0f;
+  query.radius = float_radius(initial_radius);
+  RTCPointQueryContext context;
+  rtcInitPointQueryContext(&context);
+  rtcPointQuery(scene, &query, &context, closest_callback, &search);
+  ClosestPoint cp;
+  if (search.best_triangle < 0) return cp;
+  cp.point = search.best_point.point;
+  cp.distance = std::sqrt(search.best_d2);
+  cp.triangle = search.best_triangle;
+  impl.finish(p, search.best_point, cp);
+  return cp;
+}
+}  // namespace
+
+ClosestPoint DistanceQuery::closest_point(const Vec3& p) const {
+  return run_closest(*impl_, p, std::numeric_limits<double>::infinity(), impl_->scene);
+}
+
+ClosestPoint DistanceQuery::closest_point(const Vec3& p, int32_t hint_triangle) const {
+  const Impl& m = *impl_;
+  if (hint_triangle < 0 || static_cast<size_t>(hint_triangle) >= m.mesh.triangles.size()) {
+    return closest_point(p);
+  }
+  const TrianglePoint tp = closest_point_on_triangle(p, m.corner(hint_triangle, 0),
+                                                     m.corner(hint_triangle, 1), m.corner(hint_triangle, 2));
+  // The hint's distance bounds D(p) from above; the callback still sees the hint
+  // triangle again, so ties keep the lowest index.
+  return run_closest(m, p, distance(tp.point, p) + m.cull_margin, m.scene);
+}
+
+ClosestPoint DistanceQuery::closest_point(const Vec3& p, const std::vector<int32_t>& candidates) const {
+  const Impl& m = *impl_;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  int32_t best_t = -1;
+  TrianglePoint best{};
+  for (const int32_t t : candidates) {
+    const TrianglePoint tp = closest_point_on_triangle(p, m.corner(t, 0), m.corner(t, 1), m.corner(t, 2));
+    const double d2 = squared_norm(tp.point - p);
+    if (improves(d2, t, best_d2, best_t)) {
+      best_d2 = d2;
+      best_t = t;
+      best = tp;
+    }
+  }
+  ClosestPoint cp;
+  if (best_t < 0) return cp;
+  cp.point = best.point;
+  cp.distance = std::sqrt(best_d2);
+  cp.triangle = best_t;
+  m.finish(p, best, cp);
+  return cp;
+}
+
+std::vector<ClosestPoint> DistanceQuery::closest_points(const std::vector<Vec3>& points) const {
+  std::vector<ClosestPoint> out(points.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 256),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t i = r.begin(); i != r.end(); ++i) out[i] = closest_point(points[i]);
+                    });
+  return out;
+}
+
+bool DistanceQuery::triangles_within(const Vec3& c, double radius, size_t max_count,
+                                     std::vector<int32_t>& out) const {
+  const Impl& m = *impl_;
+  out.clear();
+  RangeSearch search{&m, c, radius * radius, max_count, &out, false};
+  RTCPointQuery query{};
+  query.x = static_cast<float>(c.x);
+  query.y = static_cast<float>(c.y);
+  query.z = static_cast<float>(c.z);
+  query.time = 0.0f;
+  query.radius = float_radius(radius + m.cull_margin);
+  RTCPointQueryContext context;
+  rtcInitPointQueryContext(&context);
+  rtcPointQuery(m.scene, &query, &context, range_callback, &search);
+  if (search.overflow) return false;
+  std::sort(out.begin(), out.end());
+  return true;
+}
+
+bool DistanceQuery::inside_by_parity(const Vec3& p) const { return impl_->parity_inside(p); }
+
+}  // namespace medial

@@ -1,1 +1,227 @@
-// (in progress)
+// Stage 2: certified, salient medial points, at most one per finest voxel (spec 3-4).
+//
+// Paper -> code, per flagged voxel u with sphere S = (c, rho):
+//   p_i = c + rho d_i                       the sphere samples, in sphere_directions order
+//   g = grad D(p) = (p - B(p)) / D(p)       points away from the boundary
+//   q = p + gamma g, gamma = -2 (p - c).g   the ray's second intersection with S
+//   RETRACT(p, q, epsilon)                  retract(), bracketing the first cut point
+//   theta = (1/2) acos(U_a . U_b / r^2)     the object angle, r = |U_a| = D(x)
+#include "medial/sample/medial_points.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <string>
+
+#include "medial/detect/sphere_directions.h"
+#include "medial/distance/distance_query.h"
+#include "medial/errors.h"
+#include "medial/sample/retract.h"
+
+namespace medial {
+
+namespace {
+constexpr size_t kMaxCandidates = 192;
+constexpr size_t kBatch = 1 << 13;
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+struct Candidate {
+  Vec3 x;
+  double r = 0.0;
+  double theta = 0.0;
+  Vec3 ua;
+  Vec3 ub;
+};
+
+struct Resolved {
+  double epsilon;
+  double min_radius;
+  double foot_tolerance;
+};
+
+struct VoxelCounts {
+  RejectionCounts rejected;
+  int64_t retractions = 0;
+};
+
+std::optional<Candidate> sample_voxel(const DistanceQuery& query, const VoxelGrid& grid,
+                                      const VoxelIndex& v, const std::vector<Vec3>& directions,
+                                      const MedialPointsOptions& options, const Resolved& resolved,
+                                      std::vector<int32_t>& candidates, VoxelCounts& counts) {
+  const int32_t level = grid.finest_level;
+  const Vec3 c = grid.center(level, v);
+  const double rho = grid.circumradius(level);
+  const ClosestPoint cc = query.closest_point(c);
+  const bool listed = query.triangles_within(c, cc.distance + 2.0 * rho, kMaxCandidates, candidates);
+  const std::vector<int32_t>* list = listed ? &candidates : nullptr;
+  int32_t hint = cc.triangle;
+  auto closest = [&](const Vec3& p) { return list ? query.closest_point(p, *list) : query.closest_point(p, hint); };
+
+  std::optional<Candidate> best;
+  RejectionCounts& rej = counts.rejected;
+  for (const Vec3& d : directions) {
+    const Vec3 p = c + rho * d;
+    const ClosestPoint cp = closest(p);
+    hint = cp.triangle;
+    if (!cp.inside || !(cp.distance > 0.0)) {
+      ++rej.sample_outside;
+      continue;
+    }
+    const Vec3 g = (p - cp.point) / cp.distance;
+    const double gamma = -2.0 * rho * dot(d, g);
+    if (!(gamma > 0.0)) {
+      // By the lemma nothing lies behind p: the ray leaves S at once.
+      ++rej.no_reentry;
+      continue;
+    }
+    const Vec3 q = p + gamma * g;
+    const ClosestPoint cq = closest(q);
+    if (!cq.inside) {
+      ++rej.far_end_outside;
+      continue;
+    }
+    if (distance(cp.point, cq.point) <= resolved.foot_tolerance) {
+      ++rej.same_gradient;
+      continue;
+    }
+    const RetractResult rr = retract(query, p, cp, q, cq, resolved.epsilon, resolved.foot_tolerance, list);
+    ++counts.retractions;
+    if (!rr.far_end_inside) {
+      ++rej.far_end_outside;
+      continue;
+    }
+    const double r = rr.near_foot.distance;
+    if (r < 2.0 * resolved.epsilon) {
+      ++rej.too_close_to_boundary;
+      continue;
+    }
+    if (!grid.contains(v, rr.point)) {
+      ++rej.outside_voxel;
+      continue;
+    }
+    Candidate cand;
+    cand.x = rr.point;
+    cand.r = r;
+    cand.ua = rr.near_foot.point - rr.point;
+    // Spec 3.3: base the second spoke at x with length r; B(q) is within epsilon.
+    const Vec3 to_far = rr.far_foot.point - rr.point;
+    const double far_len = norm(to_far);
+    if (!(far_len > 0.0)) {
+      ++rej.too_close_to_boundary;
+      continue;
+    }
+    cand.ub = to_far * (r / far_len);
+    const double cosine = std::clamp(dot(cand.ua, cand.ub) / (r * r), -1.0, 1.0);
+    cand.theta = 0.5 * std::acos(cosine);
+    if (!(cand.theta >= options.min_object_angle || r >= resolved.min_radius)) {
+      ++rej.not_salient;
+      continue;
+    }
+    if (options.choice == PointChoice::FirstAccepted) return cand;
+    if (!best || cand.theta > best->theta) best = cand;
+  }
+  return best;
+}
+
+}  // namespace
+
+void MedialPointsOptions::validate() const {
+  if (!voxel_size && (resolution < 4 || resolution > 8192)) {
+    throw InvalidInputError("resolution must be in [4, 8192], got " + std::to_string(resolution));
+  }
+  if (voxel_size && !(*voxel_size > 0.0 && std::isfinite(*voxel_size))) {
+    throw InvalidInputError("voxel_size must be a positive number of model units");
+  }
+  if (epsilon && !(*epsilon > 0.0 && std::isfinite(*epsilon))) {
+    throw InvalidInputError("epsilon must be a positive number of model units");
+  }
+  if (!(epsilon_rel_voxel > 0.0 && epsilon_rel_voxel <= 1.0)) {
+    throw InvalidInputError("epsilon_rel_voxel must be in (0, 1]");
+  }
+  if (!(min_object_angle >= 0.0 && min_object_angle <= M_PI / 2)) {
+    throw InvalidInputError("min_object_angle must be in [0, pi/2] radians");
+  }
+  if (min_radius && !(*min_radius >= 0.0)) throw InvalidInputError("min_radius must be >= 0 model units");
+  if (!(min_radius_rel_bbox >= 0.0)) throw InvalidInputError("min_radius_rel_bbox must be >= 0");
+  detect.validate();
+}
+
+MedialPointsResult find_medial_points(const DistanceQuery& query, const MedialPointsOptions& options,
+                                      const ProgressCallback& progress) {
+  options.validate();
+  const BoundingBox& box = query.bbox();
+  const VoxelGrid grid = options.voxel_size ? make_voxel_grid_with_size(box, *options.voxel_size)
+                                            : make_voxel_grid(box, options.resolution);
+  if (grid.finest_level < 2) throw InvalidInputError("the voxel size leaves fewer than 4 voxels per side");
+
+  MedialPointsResult result;
+  result.voxel_size = grid.voxel_size;
+  result.epsilon = options.epsilon ? *options.epsilon : options.epsilon_rel_voxel * grid.voxel_size;
+  result.min_radius = options.min_radius ? *options.min_radius : options.min_radius_rel_bbox * box.longest_side();
+  result.foot_tolerance = foot_point_tolerance(query);
+  if (result.epsilon > grid.voxel_size) {
+    throw InvalidInputError("epsilon (" + std::to_string(result.epsilon) +
+                            ") must not exceed the voxel size (" + std::to_string(grid.voxel_size) + ")");
+  }
+  const Resolved resolved{result.epsilon, result.min_radius, result.foot_tolerance};
+
+  auto t0 = std::chrono::steady_clock::now();
+  result.detect = detect_medial_voxels(query, grid, options.detect, progress);
+  result.times.detect_s = seconds_since(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  const std::vector<Vec3> directions = sphere_directions(options.detect.samples_per_sphere);
+  const std::vector<VoxelIndex>& voxels = result.detect.flagged;
+  std::vector<std::optional<Candidate>> found(voxels.size());
+  tbb::enumerable_thread_specific<VoxelCounts> counts;
+  for (size_t begin = 0; begin < voxels.size(); begin += kBatch) {
+    const size_t end = std::min(voxels.size(), begin + kBatch);
+    tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 8), [&](const tbb::blocked_range<size_t>& r) {
+      std::vector<int32_t> candidates;
+      VoxelCounts& local = counts.local();
+      for (size_t n = r.begin(); n != r.end(); ++n) {
+        found[n] = sample_voxel(query, grid, voxels[n], directions, options, resolved, candidates, local);
+      }
+    });
+    if (progress) progress("retract", static_cast<int64_t>(end), static_cast<int64_t>(voxels.size()));
+  }
+  // Integer sums: the same whatever the split between threads.
+  for (const VoxelCounts& c : counts) {
+    RejectionCounts& r = result.rejected;
+    r.sample_outside += c.rejected.sample_outside;
+    r.no_reentry += c.rejected.no_reentry;
+    r.far_end_outside += c.rejected.far_end_outside;
+    r.same_gradient += c.rejected.same_gradient;
+    r.too_close_to_boundary += c.rejected.too_close_to_boundary;
+    r.outside_voxel += c.rejected.outside_voxel;
+    r.not_salient += c.rejected.not_salient;
+    result.retractions += c.retractions;
+  }
+
+  MedialPoints& pts = result.points;
+  for (size_t n = 0; n < voxels.size(); ++n) {
+    if (!found[n]) {
+      ++result.voxels_without_point;
+      continue;
+    }
+    const Candidate& cand = *found[n];
+    pts.position.push_back(cand.x);
+    pts.radius.push_back(cand.r);
+    pts.object_angle.push_back(cand.theta);
+    pts.spoke_a.push_back(cand.ua);
+    pts.spoke_b.push_back(cand.ub);
+    pts.voxel.push_back(voxels[n]);
+  }
+  result.times.retract_s = seconds_since(t0);
+  return result;
+}
+
+}  // namespace medial

@@ -74,8 +74,9 @@ class DistanceQuery {
   // Ray parity, majority of three fixed directions. Exact up to float ray casting.
   bool inside_by_parity(const Vec3& p) const;
 
+  struct Impl;  // opaque: holds the Embree scene
+
  private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
