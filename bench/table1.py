@@ -1,0 +1,119 @@
+#!/usr/bin/env python3
+"""Reproduces the paper's Table 1 on the shared models.
+
+For each model and resolution, runs `medial points` --repeat times with a JSON report and
+prints: triangles, finest interior voxels, flagged finest voxels, medial points, wall time
+(median of the runs), peak memory (median), threads. Writes the same table as JSON.
+
+Models are read from ../shared/data/meshes (or --meshes); when that folder is absent the
+bench says so and exits 0.
+"""
+import argparse
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+MODELS = ["three_hole_torus.off", "pear.obj", "max_planck_head.obj", "venus.off"]
+
+
+def machine_description():
+    cpu = platform.processor() or "unknown CPU"
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return f"{cpu}, {os.cpu_count()} logical cores, {platform.system()} {platform.release()}"
+
+
+def run_once(medial, mesh, resolution, threads, workdir):
+    out = os.path.join(workdir, "points.ply")
+    report = os.path.join(workdir, "report.json")
+    cmd = [medial, "points", mesh, "-o", out, "--report", report, "--resolution", str(resolution),
+           "--threads", str(threads), "--quiet"]
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed ({proc.returncode}): {proc.stderr.strip()}")
+    with open(report) as f:
+        data = json.load(f)
+    data["wall_s"] = wall
+    return data
+
+
+def main():
+    here = os.path.dirname(os.path.abspath(__file__))
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--medial", default=os.path.join(here, "..", "build", "medial"))
+    parser.add_argument("--meshes", default=os.path.join(here, "..", "..", "shared", "data", "meshes"))
+    parser.add_argument("--resolutions", default="256,512")
+    parser.add_argument("--threads", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--models", default=",".join(MODELS))
+    parser.add_argument("--json", default=os.path.join(here, "results", "table1.json"))
+    args = parser.parse_args()
+
+    if not os.path.isdir(args.meshes):
+        print(f"bench/table1.py: skipped: the shared models folder {args.meshes} does not exist")
+        return 0
+    if not os.access(args.medial, os.X_OK):
+        print(f"bench/table1.py: {args.medial} is not built (run `make build`)", file=sys.stderr)
+        return 1
+
+    rows = []
+    print(f"# Table 1: medial points, median of {args.repeat} runs")
+    print(f"# machine: {machine_description()}; threads: {args.threads}")
+    header = ("model", "triangles", "resolution", "interior voxels", "flagged voxels", "medial points",
+              "retractions", "wall s", "detect s", "retract s", "peak MiB", "threads")
+    print("| " + " | ".join(header) + " |")
+    print("|" + "---|" * len(header))
+    for model in args.models.split(","):
+        path = os.path.join(args.meshes, model)
+        if not os.path.exists(path):
+            print(f"| {model} | missing | | | | | | | | | | |")
+            continue
+        for resolution in [int(r) for r in args.resolutions.split(",")]:
+            runs = []
+            with tempfile.TemporaryDirectory() as workdir:
+                for _ in range(args.repeat):
+                    runs.append(run_once(args.medial, path, resolution, args.threads, workdir))
+            last = runs[-1]
+            row = {
+                "model": model,
+                "triangles": last["mesh"]["triangles"],
+                "resolution": resolution,
+                "interior_voxels": last["octree"]["interior_voxels"],
+                "flagged_voxels": last["octree"]["flagged_finest_voxels"],
+                "medial_points": last["points"]["found"],
+                "retractions": last["points"]["retractions"],
+                "wall_s": statistics.median(r["wall_s"] for r in runs),
+                "detect_s": statistics.median(r["times_s"]["detect"] for r in runs),
+                "retract_s": statistics.median(r["times_s"]["retract"] for r in runs),
+                "peak_mib": statistics.median(r["peak_memory_bytes"] for r in runs) / 2**20,
+                "threads": args.threads,
+                "wall_s_runs": [r["wall_s"] for r in runs],
+            }
+            rows.append(row)
+            print(f"| {model} | {row['triangles']} | {resolution} | {row['interior_voxels']:,} | "
+                  f"{row['flagged_voxels']:,} | {row['medial_points']:,} | {row['retractions']:,} | "
+                  f"{row['wall_s']:.2f} | {row['detect_s']:.2f} | {row['retract_s']:.2f} | "
+                  f"{row['peak_mib']:.0f} | {args.threads} |", flush=True)
+    os.makedirs(os.path.dirname(args.json), exist_ok=True)
+    with open(args.json, "w") as f:
+        json.dump({"machine": machine_description(), "threads": args.threads, "repeat": args.repeat,
+                   "rows": rows}, f, indent=2)
+    print(f"# wrote {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
