@@ -143,7 +143,7 @@ int run_points(const PointsArgs& args) {
         {"octree",
          {{"levels", levels},
           {"interior_voxels", result.detect.interior_voxels},
-          {"flagged_finest_voxels", result.detect.flagged.size()}}},
+          {"flagged_finest_voxels", result.detect.finest.size()}}},
         {"points",
          {{"found", result.points.size()},
           {"voxels_without_point", result.voxels_without_point},
@@ -173,7 +173,7 @@ int run_points(const PointsArgs& args) {
                 prepared.mesh.triangles.size(), static_cast<long long>(result.detect.interior_voxels),
                 result.detect.grid.resolution, result.voxel_size);
     std::printf("%zu medial points (epsilon = %.3g) from %zu flagged voxels in %.2f s on %d threads, peak %.0f MiB\n",
-                result.points.size(), result.epsilon, result.detect.flagged.size(), total_s, threads,
+                result.points.size(), result.epsilon, result.detect.finest.size(), total_s, threads,
                 static_cast<double>(peak_memory_bytes()) / (1024.0 * 1024.0));
     std::printf("wrote %s%s%s\n", args.output_path.c_str(), args.report_path.empty() ? "" : " and ",
                 args.report_path.c_str());

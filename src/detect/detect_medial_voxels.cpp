@@ -46,85 +46,141 @@ void DetectOptions::validate() const {
   }
 }
 
-double inward_flux(const DistanceQuery& query, const Vec3& c, double rho,
-                   const std::vector<Vec3>& directions, const std::vector<int32_t>* candidates) {
+double inward_flux(const std::vector<Vec3>& directions, const std::vector<Vec3>& samples,
+                   const std::vector<ClosestPoint>& feet) {
   double sum = 0.0;
-  int32_t hint = -1;
-  for (const Vec3& d : directions) {
-    const Vec3 p = c + rho * d;
-    const ClosestPoint cp = candidates ? query.closest_point(p, *candidates) : query.closest_point(p, hint);
-    hint = cp.triangle;
+  for (size_t i = 0; i < directions.size(); ++i) {
+    const ClosestPoint& cp = feet[i];
     // Spec 2.1: only face-region samples inside the solid carry flux. Edge and vertex
     // regions of a polyhedron add a positive divergence that is not medial.
     if (!cp.inside || cp.feature != Feature::Face || !(cp.distance > 0.0)) continue;
-    const Vec3 g = (p - cp.point) / cp.distance;
-    sum += dot(g, d);
+    const Vec3 g = (samples[i] - cp.point) / cp.distance;
+    sum += dot(g, directions[i]);
   }
   return -sum / static_cast<double>(directions.size());
 }
 
+double inward_flux(const DistanceQuery& query, const Vec3& c, double rho, const std::vector<Vec3>& directions,
+                   const CandidateSet* candidates) {
+  std::vector<Vec3> samples(directions.size());
+  std::vector<ClosestPoint> feet(directions.size());
+  int32_t hint = -1;
+  for (size_t i = 0; i < directions.size(); ++i) {
+    samples[i] = c + rho * directions[i];
+    feet[i] = candidates ? query.closest_point(samples[i], *candidates) : query.closest_point(samples[i], hint);
+    hint = feet[i].triangle;
+  }
+  return inward_flux(directions, samples, feet);
+}
+
+bool normals_within_cone(const std::vector<Vec3>& face_normals, const std::vector<int32_t>& triangles,
+                         double max_angle) {
+  if (triangles.empty() || !(max_angle > 0.0)) return false;
+  Vec3 axis;
+  for (const int32_t t : triangles) axis += face_normals[static_cast<size_t>(t)];
+  const double len = norm(axis);
+  if (!(len > 0.0)) return false;
+  axis = axis / len;
+  // A hair stricter than cos(max_angle) so that rounding never admits a wider cone.
+  const double min_cos = std::cos(max_angle) + 1e-12;
+  for (const int32_t t : triangles) {
+    if (dot(face_normals[static_cast<size_t>(t)], axis) < min_cos) return false;
+  }
+  return true;
+}
+
 namespace {
 
-enum class Verdict : uint8_t { Outside, Interior, Crossing, Flux };
+enum class Verdict : uint8_t {
+  Outside,    // dropped: no part of the voxel is inside
+  Interior,   // the whole voxel is inside and needs no subdivision: counted, dropped
+  Crossing,   // the sphere meets the boundary: flagged conservatively
+  Flux,       // flux computed; flagged when above the threshold
+  Pruned,     // provably no salient point; still subdivided when crossing, to count
+  CountOnly,  // under a pruned voxel: only counted
+};
+
+// A voxel to examine and whether it still searches for medial points.
+struct Task {
+  VoxelIndex voxel;
+  bool search = true;
+  bool operator<(const Task& o) const { return voxel < o.voxel; }
+};
 
 struct Evaluation {
   Verdict verdict = Verdict::Outside;
-  bool flagged = false;
-  double flux = std::numeric_limits<double>::quiet_NaN();
+  bool subdivide = false;  // coarse: examine the 8 children; finest: hand to RETRACT
+  bool search = true;      // the children still search (false: count only)
+  bool interior_centre = false;  // finest level: the centre is inside
+  double flux = std::numeric_limits<double>::quiet_NaN();  // NaN when not computed
 };
 
-Evaluation evaluate(const DistanceQuery& query, const VoxelGrid& grid, int32_t level,
-                    const VoxelIndex& v, const DetectOptions& options,
-                    const std::vector<Vec3>& directions, std::vector<int32_t>& candidates) {
+Evaluation evaluate(const DistanceQuery& query, const VoxelGrid& grid, int32_t level, const Task& task,
+                    const DetectOptions& options, const SalienceBounds& salience,
+                    const std::vector<Vec3>& directions, CandidateSet& candidates) {
   const bool finest = level == grid.finest_level;
-  const Vec3 c = grid.center(level, v);
+  const Vec3 c = grid.center(level, task.voxel);
   const double rho = grid.circumradius(level);
   const double rho_test = finest ? rho : rho * options.coarse_sphere_scale;
   const ClosestPoint cc = query.closest_point(c);
   Evaluation e;
-  if (finest) {
-    // The paper's "final voxel resolution" counts finest voxels whose centre is inside.
-    if (!cc.inside) return e;
-  } else if (!cc.inside) {
-    // The ball (c, rho) holds the voxel; if it misses the surface and c is outside,
-    // the whole voxel is outside.
-    if (cc.distance > rho) return e;
-    e.verdict = Verdict::Crossing;
-    e.flagged = true;
-    return e;
-  }
-  if (cc.distance < rho_test) {
-    // The sphere meets the boundary: the flux theory no longer holds, flag conservatively.
-    e.verdict = Verdict::Crossing;
-    e.flagged = true;
+  e.interior_centre = finest && cc.inside;
+  // The ball (c, rho) holds the voxel.
+  const bool all_outside = !cc.inside && cc.distance > rho;
+  const bool all_inside = cc.inside && cc.distance >= rho_test;
+  if (finest ? !cc.inside : all_outside) return e;  // Outside
+  if (!task.search) {
+    e.verdict = Verdict::CountOnly;
+    e.subdivide = !finest && !all_inside && !all_outside;
+    e.search = false;
+    if (!finest && all_inside) e.verdict = Verdict::Interior;
     return e;
   }
   // Spec 2.3: every point of the ball has its closest triangle within D(c) + 2 rho of c.
-  const bool listed = query.triangles_within(c, cc.distance + 2.0 * rho_test, kMaxCandidates, candidates);
+  const bool listed = query.candidates(c, cc.distance + 2.0 * rho_test, kMaxCandidates, candidates);
+  if (options.prune_non_salient && listed && cc.distance + rho_test < salience.min_radius &&
+      normals_within_cone(query.face_normals(), candidates.triangles, salience.min_object_angle)) {
+    e.verdict = Verdict::Pruned;
+    e.search = false;
+    e.subdivide = !finest && !all_inside;
+    return e;
+  }
+  if (!all_inside) {
+    // The sphere meets the boundary: the flux theory no longer holds, flag conservatively.
+    e.verdict = Verdict::Crossing;
+    e.subdivide = true;
+    return e;
+  }
+  if (finest) {
+    // Flux tested later, on the samples RETRACT uses too.
+    e.verdict = Verdict::Flux;
+    e.subdivide = true;
+    return e;
+  }
   e.flux = inward_flux(query, c, rho_test, directions, listed ? &candidates : nullptr);
   e.verdict = Verdict::Flux;
-  e.flagged = e.flux > (finest ? options.final_flux_threshold : options.coarse_flux_threshold);
-  if (!e.flagged && !finest) e.verdict = Verdict::Interior;
+  e.subdivide = e.flux > options.coarse_flux_threshold;
+  if (!e.subdivide) e.verdict = Verdict::Interior;
   return e;
 }
 
 }  // namespace
 
-DetectResult detect_medial_voxels(const DistanceQuery& query, const VoxelGrid& grid,
-                                  const DetectOptions& options, const ProgressCallback& progress) {
+DetectResult detect_medial_voxels(const DistanceQuery& query, const VoxelGrid& grid, const DetectOptions& options,
+                                  const SalienceBounds& salience, const ProgressCallback& progress) {
   options.validate();
   const std::vector<Vec3> directions = sphere_directions(options.samples_per_sphere);
   DetectResult result;
   result.grid = grid;
 
   const int32_t first_level = std::min(options.start_level, grid.finest_level);
-  std::vector<VoxelIndex> current;
+  std::vector<Task> current;
   {
     const int32_t n = 1 << first_level;
     current.reserve(static_cast<size_t>(n) * n * n);
     for (int32_t i = 0; i < n; ++i)
       for (int32_t j = 0; j < n; ++j)
-        for (int32_t k = 0; k < n; ++k) current.push_back({i, j, k});
+        for (int32_t k = 0; k < n; ++k) current.push_back({{i, j, k}, true});
   }
 
   for (int32_t level = first_level; level <= grid.finest_level; ++level) {
@@ -134,9 +190,9 @@ DetectResult detect_medial_voxels(const DistanceQuery& query, const VoxelGrid& g
     for (size_t begin = 0; begin < current.size(); begin += kBatch) {
       const size_t end = std::min(current.size(), begin + kBatch);
       tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 16), [&](const tbb::blocked_range<size_t>& r) {
-        std::vector<int32_t> candidates;
+        CandidateSet candidates;
         for (size_t n = r.begin(); n != r.end(); ++n) {
-          eval[n] = evaluate(query, grid, level, current[n], options, directions, candidates);
+          eval[n] = evaluate(query, grid, level, current[n], options, salience, directions, candidates);
         }
       });
       if (progress) progress(stage, static_cast<int64_t>(end), static_cast<int64_t>(current.size()));
@@ -146,34 +202,29 @@ DetectResult detect_medial_voxels(const DistanceQuery& query, const VoxelGrid& g
     stats.level = level;
     stats.examined = static_cast<int64_t>(current.size());
     const int64_t finest_per_voxel = int64_t{1} << (3 * (grid.finest_level - level));
-    std::vector<VoxelIndex> next;
+    std::vector<Task> next;
     for (size_t n = 0; n < current.size(); ++n) {
       const Evaluation& e = eval[n];
       switch (e.verdict) {
-        case Verdict::Outside:
-          ++stats.outside;
-          break;
-        case Verdict::Interior:
-          result.interior_voxels += finest_per_voxel;
-          ++stats.flux_tested;
-          break;
-        case Verdict::Crossing:
-          ++stats.crossing;
-          break;
-        case Verdict::Flux:
-          ++stats.flux_tested;
-          break;
+        case Verdict::Outside: ++stats.outside; break;
+        case Verdict::Interior: result.interior_voxels += finest_per_voxel; break;
+        case Verdict::Crossing: ++stats.crossing; break;
+        case Verdict::Flux: break;
+        case Verdict::Pruned: ++stats.pruned; break;
+        case Verdict::CountOnly: ++stats.count_only; break;
       }
-      if (finest && e.verdict != Verdict::Outside) ++result.interior_voxels;
-      if (!e.flagged) continue;
-      ++stats.flagged;
+      if (!std::isnan(e.flux)) ++stats.flux_tested;
+      if (e.verdict == Verdict::Pruned && !finest && !e.subdivide) result.interior_voxels += finest_per_voxel;
+      if (finest && e.interior_centre) ++result.interior_voxels;
+      if (!e.subdivide) continue;
+      if (e.search) ++stats.flagged;
       if (finest) {
-        result.flagged.push_back(current[n]);
-        result.flagged_flux.push_back(e.flux);
+        result.finest.push_back(current[n].voxel);
+        result.crossing.push_back(e.verdict == Verdict::Crossing ? 1 : 0);
       } else {
-        const VoxelIndex& v = current[n];
+        const VoxelIndex& v = current[n].voxel;
         for (int32_t child = 0; child < 8; ++child) {
-          next.push_back({2 * v[0] + (child >> 2), 2 * v[1] + ((child >> 1) & 1), 2 * v[2] + (child & 1)});
+          next.push_back({{2 * v[0] + (child >> 2), 2 * v[1] + ((child >> 1) & 1), 2 * v[2] + (child & 1)}, e.search});
         }
       }
     }

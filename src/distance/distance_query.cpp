@@ -73,6 +73,8 @@ struct DistanceQuery::Impl {
   TriangleMesh mesh;
   BoundingBox box;
   std::vector<Vec3> face_normal;      // unit outward normal per triangle
+  std::vector<int32_t> neighbor;      // 3 per triangle: the triangle across edge (i, i+1)
+  std::vector<Vec3> vertex_normal;    // angle-weighted pseudo-normal per vertex (unit)
   double cull_margin = 0.0;           // model units added to every float radius
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
@@ -134,7 +136,7 @@ struct RangeSearch {
   Vec3 c;
   double radius2;
   size_t max_count;
-  std::vector<int32_t>* out;
+  std::vector<std::pair<double, int32_t>>* out;  // (distance, triangle)
   bool overflow;
 };
 
@@ -145,8 +147,9 @@ bool range_callback(RTCPointQueryFunctionArguments* args) {
   const DistanceQuery::Impl& impl = *search->impl;
   const TrianglePoint tp =
       closest_point_on_triangle(search->c, impl.corner(t, 0), impl.corner(t, 1), impl.corner(t, 2));
-  if (squared_norm(tp.point - search->c) > search->radius2) return false;
-  search->out->push_back(t);
+  const double d2 = squared_norm(tp.point - search->c);
+  if (d2 > search->radius2) return false;
+  search->out->emplace_back(std::sqrt(d2), t);
   if (search->out->size() > search->max_count) {
     search->overflow = true;
     args->query->radius = 0.0f;  // ends the traversal
@@ -194,9 +197,24 @@ void DistanceQuery::Impl::finish(const Vec3& p, const TrianglePoint& tp, Closest
     // normal's side is exact for a closed manifold mesh.
     cp.inside = dot(p - cp.point, face_normal[static_cast<size_t>(cp.triangle)]) < 0.0;
   } else {
-    // Edge and vertex foot points: pseudo-normals fail where one-rings fold
-    // (0.004-0.08 % of points on scanned meshes), ray parity does not.
-    cp.inside = parity_inside(p);
+    // Edge and vertex foot points: the angle-weighted pseudo-normal decides (Baerentzen
+    // and Aanaes 2005: exact for a closed manifold mesh). Where the decision is close to
+    // a tie, as where one-rings fold on scanned meshes (0.004-0.08 % of points there),
+    // ray parity decides instead.
+    Vec3 n;
+    if (tp.feature == Feature::Edge) {
+      const size_t t = static_cast<size_t>(cp.triangle);
+      n = face_normal[t] + face_normal[static_cast<size_t>(neighbor[3 * t + static_cast<size_t>(tp.local)])];
+    } else {
+      n = vertex_normal[static_cast<size_t>(cp.feature_vertices[0])];
+    }
+    const Vec3 v = p - cp.point;
+    const double s = dot(v, n);
+    if (std::abs(s) > 0.05 * cp.distance * norm(n)) {
+      cp.inside = s < 0.0;
+    } else {
+      cp.inside = parity_inside(p);
+    }
   }
 }
 
@@ -250,6 +268,43 @@ DistanceQuery::DistanceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<
     const double len = norm(n);
     m.face_normal[t] = len > 0.0 ? n / len : Vec3{};
   }
+  // Neighbours across edges (the mesh is closed and manifold: exactly one per edge) and
+  // angle-weighted vertex pseudo-normals.
+  m.neighbor.assign(3 * m.mesh.triangles.size(), -1);
+  m.vertex_normal.assign(m.mesh.vertices.size(), Vec3{});
+  {
+    std::unordered_map<uint64_t, int64_t> directed;  // (u -> v) -> 3 t + i
+    directed.reserve(3 * m.mesh.triangles.size());
+    auto key = [](int32_t u, int32_t v) { return (static_cast<uint64_t>(static_cast<uint32_t>(u)) << 32) | static_cast<uint32_t>(v); };
+    for (size_t t = 0; t < m.mesh.triangles.size(); ++t) {
+      const auto& tri = m.mesh.triangles[t];
+      for (int i = 0; i < 3; ++i) directed[key(tri[i], tri[(i + 1) % 3])] = static_cast<int64_t>(3 * t) + i;
+    }
+    for (size_t t = 0; t < m.mesh.triangles.size(); ++t) {
+      const auto& tri = m.mesh.triangles[t];
+      for (int i = 0; i < 3; ++i) {
+        const auto it = directed.find(key(tri[(i + 1) % 3], tri[i]));
+        if (it != directed.end()) m.neighbor[3 * t + static_cast<size_t>(i)] = static_cast<int32_t>(it->second / 3);
+      }
+      for (int i = 0; i < 3; ++i) {
+        const auto ti = static_cast<int32_t>(t);
+        const Vec3 e1 = m.corner(ti, (i + 1) % 3) - m.corner(ti, i);
+        const Vec3 e2 = m.corner(ti, (i + 2) % 3) - m.corner(ti, i);
+        const double l1 = norm(e1);
+        const double l2 = norm(e2);
+        if (!(l1 > 0.0 && l2 > 0.0)) continue;
+        const double angle = std::acos(std::clamp(dot(e1, e2) / (l1 * l2), -1.0, 1.0));
+        m.vertex_normal[static_cast<size_t>(tri[i])] += angle * m.face_normal[t];
+      }
+    }
+    for (size_t t = 0; t < m.neighbor.size(); ++t) {
+      if (m.neighbor[t] < 0) throw InvalidInputError("DistanceQuery: the mesh is not closed (prepare_mesh() it first)");
+    }
+    for (Vec3& n : m.vertex_normal) {
+      const double len = norm(n);
+      if (len > 0.0) n = n / len;
+    }
+  }
   double max_abs = 0.0;
   for (int axis = 0; axis < 3; ++axis) {
     max_abs = std::max({max_abs, std::abs(m.box.min[axis]), std::abs(m.box.max[axis])});
@@ -291,6 +346,7 @@ DistanceQuery& DistanceQuery::operator=(DistanceQuery&&) noexcept = default;
 
 const TriangleMesh& DistanceQuery::mesh() const { return impl_->mesh; }
 const BoundingBox& DistanceQuery::bbox() const { return impl_->box; }
+const std::vector<Vec3>& DistanceQuery::face_normals() const { return impl_->face_normal; }
 
 namespace {
 ClosestPoint run_closest(const DistanceQuery::Impl& impl, const Vec3& p, double initial_radius,
@@ -331,16 +387,23 @@ ClosestPoint DistanceQuery::closest_point(const Vec3& p, int32_t hint_triangle) 
   return run_closest(m, p, distance(tp.point, p) + m.cull_margin, m.scene);
 }
 
-ClosestPoint DistanceQuery::closest_point(const Vec3& p, const std::vector<int32_t>& candidates) const {
+ClosestPoint DistanceQuery::closest_point(const Vec3& p, const CandidateSet& candidates) const {
   const Impl& m = *impl_;
+  // d(p, f) >= d(c, f) - |p - c|: once that bound passes the best distance (padded for
+  // rounding), no later candidate can be closer or tie.
+  const double offset = distance(p, candidates.center) + m.cull_margin;
   double best_d2 = std::numeric_limits<double>::infinity();
+  double best_d = std::numeric_limits<double>::infinity();
   int32_t best_t = -1;
   TrianglePoint best{};
-  for (const int32_t t : candidates) {
+  for (size_t k = 0; k < candidates.triangles.size(); ++k) {
+    if (candidates.distances[k] - offset > best_d) break;
+    const int32_t t = candidates.triangles[k];
     const TrianglePoint tp = closest_point_on_triangle(p, m.corner(t, 0), m.corner(t, 1), m.corner(t, 2));
     const double d2 = squared_norm(tp.point - p);
     if (improves(d2, t, best_d2, best_t)) {
       best_d2 = d2;
+      best_d = std::sqrt(d2);
       best_t = t;
       best = tp;
     }
@@ -348,7 +411,7 @@ ClosestPoint DistanceQuery::closest_point(const Vec3& p, const std::vector<int32
   ClosestPoint cp;
   if (best_t < 0) return cp;
   cp.point = best.point;
-  cp.distance = std::sqrt(best_d2);
+  cp.distance = best_d;
   cp.triangle = best_t;
   m.finish(p, best, cp);
   return cp;
@@ -363,11 +426,13 @@ std::vector<ClosestPoint> DistanceQuery::closest_points(const std::vector<Vec3>&
   return out;
 }
 
-bool DistanceQuery::triangles_within(const Vec3& c, double radius, size_t max_count,
-                                     std::vector<int32_t>& out) const {
+bool DistanceQuery::candidates(const Vec3& c, double radius, size_t max_count, CandidateSet& out) const {
   const Impl& m = *impl_;
-  out.clear();
-  RangeSearch search{&m, c, radius * radius, max_count, &out, false};
+  out.center = c;
+  out.triangles.clear();
+  out.distances.clear();
+  std::vector<std::pair<double, int32_t>> found;
+  RangeSearch search{&m, c, radius * radius, max_count, &found, false};
   RTCPointQuery query{};
   query.x = static_cast<float>(c.x);
   query.y = static_cast<float>(c.y);
@@ -378,7 +443,13 @@ bool DistanceQuery::triangles_within(const Vec3& c, double radius, size_t max_co
   rtcInitPointQueryContext(&context);
   rtcPointQuery(m.scene, &query, &context, range_callback, &search);
   if (search.overflow) return false;
-  std::sort(out.begin(), out.end());
+  std::sort(found.begin(), found.end());
+  out.triangles.reserve(found.size());
+  out.distances.reserve(found.size());
+  for (const auto& [d, t] : found) {
+    out.distances.push_back(d);
+    out.triangles.push_back(t);
+  }
   return true;
 }
 

@@ -52,25 +52,53 @@ struct VoxelCounts {
   int64_t retractions = 0;
 };
 
-std::optional<Candidate> sample_voxel(const DistanceQuery& query, const VoxelGrid& grid,
-                                      const VoxelIndex& v, const std::vector<Vec3>& directions,
-                                      const MedialPointsOptions& options, const Resolved& resolved,
-                                      std::vector<int32_t>& candidates, VoxelCounts& counts) {
+struct VoxelOutcome {
+  std::optional<Candidate> point;
+  bool low_flux = false;
+};
+
+VoxelOutcome sample_voxel(const DistanceQuery& query, const VoxelGrid& grid, const VoxelIndex& v, bool crossing,
+                          const std::vector<Vec3>& directions, const MedialPointsOptions& options,
+                          const Resolved& resolved, CandidateSet& candidates, std::vector<Vec3>& samples,
+                          std::vector<ClosestPoint>& feet, VoxelCounts& counts) {
   const int32_t level = grid.finest_level;
   const Vec3 c = grid.center(level, v);
   const double rho = grid.circumradius(level);
   const ClosestPoint cc = query.closest_point(c);
-  const bool listed = query.triangles_within(c, cc.distance + 2.0 * rho, kMaxCandidates, candidates);
-  const std::vector<int32_t>* list = listed ? &candidates : nullptr;
+  const bool listed = query.candidates(c, cc.distance + 2.0 * rho, kMaxCandidates, candidates);
+  const CandidateSet* list = listed ? &candidates : nullptr;
   int32_t hint = cc.triangle;
   auto closest = [&](const Vec3& p) { return list ? query.closest_point(p, *list) : query.closest_point(p, hint); };
 
-  std::optional<Candidate> best;
+  const size_t m = directions.size();
+  samples.resize(m);
+  feet.resize(m);
+  for (size_t i = 0; i < m; ++i) samples[i] = c + rho * directions[i];
+  size_t known = 0;  // feet[0, known) are computed
+  VoxelOutcome outcome;
+  if (!crossing) {
+    // Spec 2.4.3: the finest level's flux test, on the samples RETRACT starts from.
+    for (; known < m; ++known) {
+      feet[known] = closest(samples[known]);
+      hint = feet[known].triangle;
+    }
+    if (!(inward_flux(directions, samples, feet) > options.detect.final_flux_threshold)) {
+      outcome.low_flux = true;
+      return outcome;
+    }
+  }
+
+  std::optional<Candidate>& best = outcome.point;
   RejectionCounts& rej = counts.rejected;
-  for (const Vec3& d : directions) {
-    const Vec3 p = c + rho * d;
-    const ClosestPoint cp = closest(p);
-    hint = cp.triangle;
+  for (size_t i = 0; i < m; ++i) {
+    const Vec3& d = directions[i];
+    const Vec3& p = samples[i];
+    if (i >= known) {
+      feet[i] = closest(p);
+      hint = feet[i].triangle;
+      known = i + 1;
+    }
+    const ClosestPoint& cp = feet[i];
     if (!cp.inside || !(cp.distance > 0.0)) {
       ++rej.sample_outside;
       continue;
@@ -125,10 +153,13 @@ std::optional<Candidate> sample_voxel(const DistanceQuery& query, const VoxelGri
       ++rej.not_salient;
       continue;
     }
-    if (options.choice == PointChoice::FirstAccepted) return cand;
+    if (options.choice == PointChoice::FirstAccepted) {
+      best = cand;
+      return outcome;
+    }
     if (!best || cand.theta > best->theta) best = cand;
   }
-  return best;
+  return outcome;
 }
 
 }  // namespace
@@ -174,21 +205,25 @@ MedialPointsResult find_medial_points(const DistanceQuery& query, const MedialPo
   const Resolved resolved{result.epsilon, result.min_radius, result.foot_tolerance};
 
   auto t0 = std::chrono::steady_clock::now();
-  result.detect = detect_medial_voxels(query, grid, options.detect, progress);
+  const SalienceBounds salience{options.min_object_angle, result.min_radius};
+  result.detect = detect_medial_voxels(query, grid, options.detect, salience, progress);
   result.times.detect_s = seconds_since(t0);
 
   t0 = std::chrono::steady_clock::now();
   const std::vector<Vec3> directions = sphere_directions(options.detect.samples_per_sphere);
-  const std::vector<VoxelIndex>& voxels = result.detect.flagged;
-  std::vector<std::optional<Candidate>> found(voxels.size());
+  const std::vector<VoxelIndex>& voxels = result.detect.finest;
+  std::vector<VoxelOutcome> found(voxels.size());
   tbb::enumerable_thread_specific<VoxelCounts> counts;
   for (size_t begin = 0; begin < voxels.size(); begin += kBatch) {
     const size_t end = std::min(voxels.size(), begin + kBatch);
     tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 8), [&](const tbb::blocked_range<size_t>& r) {
-      std::vector<int32_t> candidates;
+      CandidateSet candidates;
+      std::vector<Vec3> samples;
+      std::vector<ClosestPoint> feet;
       VoxelCounts& local = counts.local();
       for (size_t n = r.begin(); n != r.end(); ++n) {
-        found[n] = sample_voxel(query, grid, voxels[n], directions, options, resolved, candidates, local);
+        found[n] = sample_voxel(query, grid, voxels[n], result.detect.crossing[n] != 0, directions, options,
+                                resolved, candidates, samples, feet, local);
       }
     });
     if (progress) progress("retract", static_cast<int64_t>(end), static_cast<int64_t>(voxels.size()));
@@ -208,11 +243,15 @@ MedialPointsResult find_medial_points(const DistanceQuery& query, const MedialPo
 
   MedialPoints& pts = result.points;
   for (size_t n = 0; n < voxels.size(); ++n) {
-    if (!found[n]) {
+    if (found[n].low_flux) {
+      ++result.low_flux_voxels;
+      continue;
+    }
+    if (!found[n].point) {
       ++result.voxels_without_point;
       continue;
     }
-    const Candidate& cand = *found[n];
+    const Candidate& cand = *found[n].point;
     pts.position.push_back(cand.x);
     pts.radius.push_back(cand.r);
     pts.object_angle.push_back(cand.theta);

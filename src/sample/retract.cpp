@@ -12,7 +12,7 @@ double foot_point_tolerance(const DistanceQuery& query) { return 1e-7 * query.bb
 
 RetractResult retract(const DistanceQuery& query, const Vec3& p, const ClosestPoint& p_foot,
                       const Vec3& q, const ClosestPoint& q_foot, double tolerance,
-                      double foot_tolerance, const std::vector<int32_t>* candidates) {
+                      double foot_tolerance, const CandidateSet* candidates) {
   RetractResult r;
   Vec3 before = p;
   Vec3 after = q;

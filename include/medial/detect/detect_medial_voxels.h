@@ -11,6 +11,8 @@
 namespace medial {
 
 class DistanceQuery;
+struct ClosestPoint;
+struct CandidateSet;
 
 // Called from the calling thread between batches: (stage, done, total).
 using ProgressCallback = std::function<void(const std::string& stage, int64_t done, int64_t total)>;
@@ -32,9 +34,27 @@ struct DetectOptions {
   // ((1 - d^2/rho^2) >= 0.55 at 1.5). Nested spheres keep spec 2.3's candidate
   // containment. Range [1, 2].
   double coarse_sphere_scale = 1.5;
+  // Skip balls that provably hold no salient medial point (see SalienceBounds). Turning
+  // it off only costs time; it exists to measure the prune.
+  bool prune_non_salient = true;
 
   // Throws InvalidInputError naming the first field out of range.
   void validate() const;
+};
+
+// What the caller keeps, so that detection can skip balls without a salient point.
+//
+// Proof of the prune: every spoke from an interior point x to a foot point on face f
+// is along f's outward normal; to a reflex edge it lies between its two faces' normals;
+// to a vertex, within the cone of the vertex's face normals when those are all within
+// alpha < pi/2 of one direction. All those faces are within D(x) of x, so inside spec
+// 2.3's candidate list of any ball holding x. If every candidate normal lies within
+// alpha of a common axis, any two spokes are at most 2 alpha apart: theta <= alpha.
+// And r = D(x) <= D(c) + rho in the ball (c, rho). So a ball with alpha < min_object_angle
+// and D(c) + rho < min_radius holds no salient medial point.
+struct SalienceBounds {
+  double min_object_angle = 0.0;  // radians; 0 disables the prune
+  double min_radius = 0.0;        // model units
 };
 
 // Counts for one octree level.
@@ -45,27 +65,42 @@ struct DetectLevelStats {
   int64_t crossing = 0;         // flagged conservatively: the sphere meets the boundary
   int64_t flux_tested = 0;      // spheres inside the solid whose flux was computed
   int64_t flagged = 0;          // subdivided (coarse) or handed to RETRACT (finest)
+  int64_t pruned = 0;           // provably without a salient point (SalienceBounds)
+  int64_t count_only = 0;       // below a pruned voxel: examined only to count interior voxels
 };
 
+// The finest level's flux test shares its sphere samples with RETRACT, so detection
+// stops one step short: it returns the finest voxels that survive the octree, and
+// find_medial_points() applies final_flux_threshold to those that do not cross the
+// boundary (spec 2.4.3) while it samples them.
 struct DetectResult {
   VoxelGrid grid;
-  std::vector<VoxelIndex> flagged;       // finest-level voxels for RETRACT, sorted (i, j, k)
-  std::vector<double> flagged_flux;      // AOF- of each flagged voxel; NaN when crossing
-  std::vector<DetectLevelStats> levels;  // start_level .. finest_level
+  std::vector<VoxelIndex> finest;        // finest voxels to sample, centre inside, sorted (i, j, k)
+  std::vector<uint8_t> crossing;         // per `finest` voxel: its sphere meets the boundary
+  std::vector<DetectLevelStats> levels;  // start_level .. finest_level (finest: before the flux test)
   int64_t interior_voxels = 0;           // finest voxels whose centre is inside the solid
 };
 
 // Coarse-to-fine octree over `grid`. Parallel over voxels (TBB); the result does not
 // depend on the thread count. Precondition: grid.finest_level >= options.start_level.
 DetectResult detect_medial_voxels(const DistanceQuery& query, const VoxelGrid& grid,
-                                  const DetectOptions& options,
+                                  const DetectOptions& options, const SalienceBounds& salience,
                                   const ProgressCallback& progress = {});
 
-// AOF- = -(1/m) sum_i g(p_i) . N_S(p_i) over the sphere (c, rho), where samples whose
-// closest feature is an edge or vertex, or that are outside the solid, count as zero
-// (spec 2.1). >= 0; about (1/2) sin(theta) for a sheet through the centre.
-double inward_flux(const DistanceQuery& query, const Vec3& c, double rho,
-                   const std::vector<Vec3>& directions,
-                   const std::vector<int32_t>* candidates = nullptr);
+// Whether every triangle's unit normal lies within `max_angle` (radians, < pi/2) of the
+// normalized sum of their normals. False for an empty list.
+bool normals_within_cone(const std::vector<Vec3>& face_normals, const std::vector<int32_t>& triangles,
+                         double max_angle);
+
+// AOF- = -(1/m) sum_i g(p_i) . N_S(p_i) over the sphere samples p_i = c + rho d_i with
+// closest points feet[i], where samples whose closest feature is an edge or vertex, or
+// that are outside the solid, count as zero (spec 2.1). >= 0 up to sampling noise;
+// about (1/2) sin(theta) for a sheet of object angle theta through the centre.
+double inward_flux(const std::vector<Vec3>& directions, const std::vector<Vec3>& samples,
+                   const std::vector<ClosestPoint>& feet);
+
+// The same, querying the closest points itself (over `candidates` when given).
+double inward_flux(const DistanceQuery& query, const Vec3& c, double rho, const std::vector<Vec3>& directions,
+                   const CandidateSet* candidates = nullptr);
 
 }  // namespace medial

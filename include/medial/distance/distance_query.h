@@ -29,6 +29,15 @@ struct ClosestPoint {
   bool inside = false;              // p lies strictly inside the solid
 };
 
+// Triangles that may hold the closest point of any point of a ball (spec 2.3), nearest
+// first, with their distances to the ball's centre. Filled by DistanceQuery::candidates().
+struct CandidateSet {
+  Vec3 center;
+  std::vector<int32_t> triangles;  // ascending distance to `center` (ties: ascending index)
+  std::vector<double> distances;   // d(center, triangle), model units
+  size_t size() const { return triangles.size(); }
+};
+
 // Closest points, distances and inside/outside for a closed, outward-oriented mesh
 // (one that prepare_mesh() accepted), in double precision.
 //
@@ -50,6 +59,8 @@ class DistanceQuery {
 
   const TriangleMesh& mesh() const;
   const BoundingBox& bbox() const;
+  // Unit outward normal of every triangle (zero for a degenerate one), #F.
+  const std::vector<Vec3>& face_normals() const;
 
   // B(p) over the whole mesh.
   ClosestPoint closest_point(const Vec3& p) const;
@@ -58,18 +69,19 @@ class DistanceQuery {
   // query's, the paper's "temporal coherence"): its distance starts the search radius.
   ClosestPoint closest_point(const Vec3& p, int32_t hint_triangle) const;
 
-  // B(p) over `candidates` only, by brute force. Unchecked precondition: the candidates
-  // contain a closest triangle of p (spec 2.3 guarantees it inside a sphere's ball).
-  ClosestPoint closest_point(const Vec3& p, const std::vector<int32_t>& candidates) const;
+  // B(p) over the candidate set only, nearest candidates first, stopping once
+  // d(c, f) - |p - c| exceeds the best distance (no later triangle can be closer).
+  // Unchecked precondition: the set contains a closest triangle of p, which spec 2.3
+  // guarantees for every p in the ball (c, rho) when the set's radius is D(c) + 2 rho.
+  ClosestPoint closest_point(const Vec3& p, const CandidateSet& candidates) const;
 
   // Batch form, parallel over points; out[i] = closest_point(points[i]).
   std::vector<ClosestPoint> closest_points(const std::vector<Vec3>& points) const;
 
-  // Triangles whose distance to c is at most `radius`, ascending. Spec 2.3: with
+  // The triangles whose distance to c is at most `radius`, nearest first. Spec 2.3: with
   // radius = D(c) + 2 rho they contain the closest triangle of every point of the ball
-  // B(c, rho). Returns false (and leaves `out` partial) once more than `max_count` match.
-  bool triangles_within(const Vec3& c, double radius, size_t max_count,
-                        std::vector<int32_t>& out) const;
+  // (c, rho). Returns false (leaving `out` partial) once more than `max_count` match.
+  bool candidates(const Vec3& c, double radius, size_t max_count, CandidateSet& out) const;
 
   // Ray parity, majority of three fixed directions. Exact up to float ray casting.
   bool inside_by_parity(const Vec3& p) const;

@@ -77,7 +77,8 @@ struct MedialPointsResult {
   MedialPoints points;
   DetectResult detect;
   RejectionCounts rejected;
-  int64_t voxels_without_point = 0;  // flagged finest voxels that produced no point
+  int64_t low_flux_voxels = 0;       // finest voxels inside the solid with AOF- <= final threshold
+  int64_t voxels_without_point = 0;  // voxels sampled by RETRACT that produced no point
   int64_t retractions = 0;           // RETRACT calls
   // The resolved parameters, model units.
   double voxel_size = 0.0;

@@ -29,6 +29,6 @@ struct RetractResult {
 // closest triangle of every point of the segment), otherwise over the whole mesh.
 RetractResult retract(const DistanceQuery& query, const Vec3& p, const ClosestPoint& p_foot,
                       const Vec3& q, const ClosestPoint& q_foot, double tolerance,
-                      double foot_tolerance, const std::vector<int32_t>* candidates = nullptr);
+                      double foot_tolerance, const CandidateSet* candidates = nullptr);
 
 }  // namespace medial
