@@ -25,9 +25,12 @@ struct MeshReport {
   int64_t non_manifold_vertices = 0;   // whose triangles form more than one fan
   int64_t misoriented_edges = 0;       // two-triangle edges traversed twice the same way
   int64_t degenerate_triangles = 0;    // repeated index, or 2*area <= 1e-12 * longest edge^2
-  int64_t non_finite_vertices = 0;     // a NaN or infinite coordinate
+  int64_t non_finite_vertices = 0;     // referenced, with a NaN or infinite coordinate
+  int64_t out_of_range_triangles = 0;  // a vertex index < 0 or >= vertices; ignored otherwise
   bool consistently_oriented = false;  // closed, manifold and no misoriented edge
   double signed_volume = 0.0;          // model units^3; > 0 for outward normals
+                                       // (about the bbox centre: only closed, oriented
+                                       // meshes give a placement-independent value)
   int64_t genus = 0;                   // sum over components, from V - E + F; closed meshes only
   bool genus_defined = false;          // the mesh is closed and manifold
   BoundingBox bbox;                    // of the finite referenced vertices
@@ -38,9 +41,11 @@ struct MeshReport {
   std::vector<int32_t> first_non_manifold_vertices;
   std::vector<int32_t> first_degenerate_triangles;
   std::vector<int32_t> first_non_finite_vertices;
+  std::vector<int32_t> first_out_of_range_triangles;
 
-  // Closed, manifold, consistently oriented, no degenerate triangle, all coordinates
-  // finite, non-zero volume. An inside-out mesh is usable: prepare_mesh() flips it.
+  // Closed, manifold, consistently oriented, no degenerate triangle, all indices in range,
+  // all referenced coordinates finite, non-zero volume (|signed_volume| > 1e-12 * longest
+  // bbox side^3). An inside-out mesh is usable: prepare_mesh() flips it.
   bool usable() const;
   // One line per problem that makes the mesh unusable, naming the count and the first
   // offending elements, e.g. "not closed: 223 boundary edges, first at vertices 102-317, ...".
