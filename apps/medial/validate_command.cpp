@@ -1,1 +1,167 @@
-// (in progress)
+// `medial validate MESH [--json]`: what validate_mesh() finds, as an aligned report or
+// one JSON object on stdout. Exit 0 when the mesh is usable (an inside-out mesh is, the
+// other commands flip it), 2 when it is not, 3 when it cannot be read.
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "cli_support.h"
+#include "medial/mesh/read_mesh.h"
+#include "medial/mesh/validate_mesh.h"
+
+namespace medial::cli {
+
+namespace {
+
+struct ValidateArgs {
+  std::string mesh_path;
+  bool json = false;
+};
+
+bool inside_out(const MeshReport& r) { return r.usable() && r.signed_volume < 0.0; }
+
+// One word for the orientation line. Orientation is only complete for a closed manifold
+// mesh; an open one with no misoriented edge is still reported as consistent.
+std::string orientation(const MeshReport& r) {
+  if (r.misoriented_edges > 0) return "inconsistent";
+  if (inside_out(r)) return "inside-out, will be flipped";
+  return "consistent";
+}
+
+std::string number(double value) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.9g", value);
+  return buffer;
+}
+
+std::string point(const Vec3& p) { return "[" + number(p.x) + ", " + number(p.y) + ", " + number(p.z) + "]"; }
+
+nlohmann::json json_point(const Vec3& p) { return nlohmann::json::array({p.x, p.y, p.z}); }
+
+nlohmann::json json_edges(const std::vector<std::array<int32_t, 2>>& edges) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& e : edges) out.push_back({e[0], e[1]});
+  return out;
+}
+
+void print_text(const std::string& path, const ReadMeshResult& read, const MeshReport& r) {
+  std::string orient = orientation(r);
+  if (r.misoriented_edges > 0) {
+    orient += " (" + std::to_string(r.misoriented_edges) + " edges traversed twice the same way)";
+  }
+  const bool empty_box = !(r.bbox.min.x <= r.bbox.max.x);
+  std::vector<std::pair<std::string, std::string>> rows = {
+      {"file", path},
+      {"format", read.format.empty() ? "(no extension)" : read.format},
+      {"vertices", std::to_string(r.vertices)},
+      {"triangles", std::to_string(r.triangles)},
+      {"unreferenced vertices", std::to_string(r.unreferenced_vertices)},
+      {"welded vertices", std::to_string(read.welded_vertices)},
+      {"skipped points/lines", std::to_string(read.skipped_primitives)},
+      {"components", std::to_string(r.components)},
+      {"edges", std::to_string(r.edges)},
+      {"boundary edges", std::to_string(r.boundary_edges)},
+      {"non-manifold edges", std::to_string(r.non_manifold_edges)},
+      {"non-manifold vertices", std::to_string(r.non_manifold_vertices)},
+      {"orientation", orient},
+      {"signed volume", number(r.signed_volume)},
+      {"degenerate triangles", std::to_string(r.degenerate_triangles)},
+      {"non-finite coordinates", std::to_string(r.non_finite_vertices) + " vertices"},
+      {"genus", r.genus_defined ? std::to_string(r.genus) : "undefined (not closed and manifold)"},
+      {"bounding box min", empty_box ? "-" : point(r.bbox.min)},
+      {"bounding box max", empty_box ? "-" : point(r.bbox.max)},
+      {"longest side", number(r.bbox.longest_side())},
+  };
+  // Only a hand-built mesh can have these; read_mesh() rejects such files.
+  if (r.out_of_range_triangles > 0) {
+    rows.emplace_back("out-of-range triangles", std::to_string(r.out_of_range_triangles));
+  }
+  rows.emplace_back("usable", r.usable() ? "yes" : "no");
+  size_t width = 0;
+  for (const auto& row : rows) width = std::max(width, row.first.size());
+  for (const auto& [label, value] : rows) {
+    std::cout << label << ":" << std::string(width + 2 - label.size(), ' ') << value << "\n";
+  }
+}
+
+void print_json(const std::string& path, const ReadMeshResult& read, const MeshReport& r) {
+  const bool empty_box = !(r.bbox.min.x <= r.bbox.max.x);
+  nlohmann::json out = {
+      {"file", path},
+      {"format", read.format},
+      {"vertices", r.vertices},
+      {"triangles", r.triangles},
+      {"unreferenced_vertices", r.unreferenced_vertices},
+      {"welded_vertices", read.welded_vertices},
+      {"skipped_primitives", read.skipped_primitives},
+      {"components", r.components},
+      {"edges", r.edges},
+      {"boundary_edges", r.boundary_edges},
+      {"non_manifold_edges", r.non_manifold_edges},
+      {"non_manifold_vertices", r.non_manifold_vertices},
+      {"misoriented_edges", r.misoriented_edges},
+      {"orientation", r.misoriented_edges > 0 ? "inconsistent" : (inside_out(r) ? "inside-out" : "consistent")},
+      {"consistently_oriented", r.consistently_oriented},
+      {"will_be_flipped", inside_out(r)},
+      {"signed_volume", r.signed_volume},
+      {"degenerate_triangles", r.degenerate_triangles},
+      {"non_finite_vertices", r.non_finite_vertices},
+      {"out_of_range_triangles", r.out_of_range_triangles},
+      {"genus", r.genus_defined ? nlohmann::json(r.genus) : nlohmann::json(nullptr)},
+      {"bbox",
+       {{"min", empty_box ? nlohmann::json(nullptr) : json_point(r.bbox.min)},
+        {"max", empty_box ? nlohmann::json(nullptr) : json_point(r.bbox.max)},
+        {"longest_side", r.bbox.longest_side()}}},
+      {"first_boundary_edges", json_edges(r.first_boundary_edges)},
+      {"first_non_manifold_edges", json_edges(r.first_non_manifold_edges)},
+      {"first_misoriented_edges", json_edges(r.first_misoriented_edges)},
+      {"first_non_manifold_vertices", r.first_non_manifold_vertices},
+      {"first_degenerate_triangles", r.first_degenerate_triangles},
+      {"first_non_finite_vertices", r.first_non_finite_vertices},
+      {"usable", r.usable()},
+      {"problems", r.problems()},
+  };
+  std::cout << out.dump(2) << "\n";
+}
+
+int run_validate(const ValidateArgs& args) {
+  // IoError propagates to run_guarded (exit 3).
+  const ReadMeshResult read = read_mesh(args.mesh_path);
+  const MeshReport report = validate_mesh(read.mesh);
+  if (args.json) {
+    print_json(args.mesh_path, read, report);
+  } else {
+    print_text(args.mesh_path, read, report);
+  }
+  std::cout.flush();
+  if (!report.usable()) {
+    for (const std::string& problem : report.problems()) {
+      std::cerr << "medial: error: mesh is not usable: " << problem << "\n";
+    }
+    return kExitInvalidInput;
+  }
+  if (inside_out(report)) {
+    std::cerr << "medial: note: the mesh is inside-out (signed volume " << number(report.signed_volume)
+              << "); the other commands reverse every triangle before use\n";
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_validate_command(CLI::App& parent) {
+  auto args = std::make_shared<ValidateArgs>();
+  CLI::App* app = parent.add_subcommand(
+      "validate", "Check that a mesh bounds a solid: closed, manifold, consistently oriented, no degenerate triangle");
+  // No CLI::ExistingFile check: a missing file is an I/O error (exit 3), not a usage error.
+  app->add_option("mesh", args->mesh_path, "Input mesh (OBJ, OFF, PLY, STL, ...)")->required();
+  app->add_flag("--json", args->json, "Print the report as one JSON object");
+  return {app, [args] { return run_validate(*args); }};
+}
+
+}  // namespace medial::cli
