@@ -2,10 +2,11 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Test support: analytic solids and independent oracles (brute force, closed forms).
-file(GLOB MEDIAL_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+file(GLOB MEDIAL_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/analytic/pipeline_fixture.cpp)
 file(GLOB MEDIAL_TEST_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/analytic/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/analytic/test_*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 
 add_executable(medial_tests ${MEDIAL_TEST_SUPPORT} ${MEDIAL_TEST_SOURCES})

@@ -1,0 +1,127 @@
+// DistanceQuery against independent brute force (issue 2, item 8e).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "medial/distance/distance_query.h"
+#include "support/analytic_shapes.h"
+#include "support/oracles.h"
+
+namespace medial::test {
+namespace {
+
+struct Shape {
+  const char* name;
+  TriangleMesh mesh;
+};
+
+std::vector<Shape> shapes() {
+  return {{"box", make_box({1.0, 0.7, 0.4}, 6)},
+          {"ellipsoid", make_ellipsoid(1.0, 0.75, 0.5, 3)},
+          {"wall", make_cylindrical_wall(0.6, 1.0, 1.2, 48, 6, 3)},
+          {"non_convex", make_non_convex_solid(1.0, 0.4, 0.6, 6)},
+          {"icosphere", make_icosphere(0.8, 3)}};
+}
+
+std::vector<Vec3> random_points(const BoundingBox& box, size_t n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  const Vec3 lo = box.min - box.extent() * 0.2;
+  const Vec3 hi = box.max + box.extent() * 0.2;
+  std::uniform_real_distribution<double> ux(lo.x, hi.x), uy(lo.y, hi.y), uz(lo.z, hi.z);
+  std::vector<Vec3> pts(n);
+  for (Vec3& p : pts) p = {ux(rng), uy(rng), uz(rng)};
+  return pts;
+}
+
+TEST(DistanceQuery, AgreesWithBruteForceOnRandomPointsInsideAndOutside) {
+  for (const Shape& shape : shapes()) {
+    const DistanceQuery query(shape.mesh);
+    const double scale = query.bbox().diagonal();
+    const std::vector<Vec3> pts = random_points(query.bbox(), 3000, 7);
+    const std::vector<ClosestPoint> batch = query.closest_points(pts);
+    size_t inside = 0;
+    for (size_t i = 0; i < pts.size(); ++i) {
+      const BruteForceClosest bf = brute_force_closest(shape.mesh, pts[i]);
+      const ClosestPoint cp = query.closest_point(pts[i]);
+      ASSERT_NEAR(cp.distance, bf.distance, 1e-13 * scale) << shape.name << " point " << i;
+      ASSERT_LT(distance(cp.point, bf.foot), 1e-12 * scale) << shape.name << " point " << i;
+      ASSERT_EQ(cp.inside, brute_force_inside(shape.mesh, pts[i])) << shape.name << " point " << i;
+      ASSERT_EQ(cp.inside, query.inside_by_parity(pts[i])) << shape.name << " point " << i;
+      // The batch and the warm-started forms give the very same answer.
+      ASSERT_EQ(batch[i].distance, cp.distance);
+      ASSERT_EQ(batch[i].triangle, cp.triangle);
+      const ClosestPoint warm = query.closest_point(pts[i], static_cast<int32_t>(i % shape.mesh.triangles.size()));
+      ASSERT_EQ(warm.distance, cp.distance);
+      ASSERT_EQ(warm.triangle, cp.triangle);
+      inside += cp.inside ? 1 : 0;
+    }
+    EXPECT_GT(inside, 200u) << shape.name;
+    EXPECT_LT(inside, pts.size() - 200) << shape.name;
+  }
+}
+
+TEST(DistanceQuery, ReportsTheClosestFeature) {
+  const TriangleMesh box = make_box({1.0, 1.0, 1.0}, 1);
+  const DistanceQuery query(box);
+  const ClosestPoint face = query.closest_point({0.2, 0.1, 3.0});
+  EXPECT_EQ(face.feature, Feature::Face);
+  EXPECT_DOUBLE_EQ(face.distance, 2.0);
+  EXPECT_FALSE(face.inside);
+  const ClosestPoint edge = query.closest_point({2.0, 0.3, 2.0});
+  EXPECT_EQ(edge.feature, Feature::Edge);
+  EXPECT_NEAR(edge.distance, std::sqrt(2.0), 1e-15);
+  EXPECT_DOUBLE_EQ(edge.point.y, 0.3);
+  EXPECT_LT(edge.feature_vertices[0], edge.feature_vertices[1]);
+  const ClosestPoint vertex = query.closest_point({2.0, 2.0, 2.0});
+  EXPECT_EQ(vertex.feature, Feature::Vertex);
+  EXPECT_EQ(vertex.point, (Vec3{1.0, 1.0, 1.0}));
+  EXPECT_EQ(box.vertices[static_cast<size_t>(vertex.feature_vertices[0])], (Vec3{1.0, 1.0, 1.0}));
+  const ClosestPoint centre = query.closest_point({0.0, 0.0, 0.25});
+  EXPECT_TRUE(centre.inside);
+  EXPECT_DOUBLE_EQ(centre.distance, 0.75);
+}
+
+// Spec 2.3: the candidate set of a ball holds the closest triangle of each of its points.
+TEST(DistanceQuery, CandidateSetsOfABallGiveExactClosestPoints) {
+  for (const Shape& shape : shapes()) {
+    const DistanceQuery query(shape.mesh);
+    const std::vector<Vec3> centres = random_points(query.bbox(), 200, 11);
+    std::mt19937 rng(5);
+    std::normal_distribution<double> gauss;
+    CandidateSet set;
+    for (const Vec3& c : centres) {
+      const double rho = 0.05 * query.bbox().longest_side();
+      const ClosestPoint cc = query.closest_point(c);
+      if (!query.candidates(c, cc.distance + 2.0 * rho, 100000, set)) FAIL();
+      ASSERT_TRUE(std::is_sorted(set.distances.begin(), set.distances.end()));
+      for (int k = 0; k < 20; ++k) {
+        Vec3 dir{gauss(rng), gauss(rng), gauss(rng)};
+        dir = normalized(dir);
+        const Vec3 p = c + dir * (rho * std::uniform_real_distribution<double>(0.0, 1.0)(rng));
+        const ClosestPoint full = query.closest_point(p);
+        const ClosestPoint listed = query.closest_point(p, set);
+        ASSERT_EQ(listed.distance, full.distance) << shape.name;
+        ASSERT_EQ(listed.triangle, full.triangle) << shape.name;
+        ASSERT_EQ(listed.inside, full.inside) << shape.name;
+      }
+    }
+    // A too-small cap reports the overflow.
+    const Vec3 c = query.bbox().center();
+    EXPECT_FALSE(query.candidates(c, 10.0 * query.bbox().diagonal(), 3, set));
+  }
+}
+
+TEST(ClosestPointOnTriangle, MatchesTheIndependentOracle) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  for (int i = 0; i < 20000; ++i) {
+    const Vec3 a{u(rng), u(rng), u(rng)}, b{u(rng), u(rng), u(rng)}, c{u(rng), u(rng), u(rng)};
+    const Vec3 p{u(rng), u(rng), u(rng)};
+    const TrianglePoint tp = closest_point_on_triangle(p, a, b, c);
+    const PointTriangleClosest oracle = point_triangle_closest(p, a, b, c);
+    ASSERT_NEAR(distance(tp.point, p), oracle.distance, 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace medial::test
