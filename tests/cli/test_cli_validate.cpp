@@ -141,6 +141,9 @@ struct Defect {
   const char* value;
 };
 
+// Names the parameter in test listings (gtest would print its bytes).
+void PrintTo(const Defect& d, std::ostream* os) { *os << d.name; }
+
 class CliDefect : public testing::TestWithParam<Defect> {};
 
 // OFF keeps the vertex order, so the vertex numbers in the messages are the mesh's.

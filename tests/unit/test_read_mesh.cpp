@@ -71,6 +71,9 @@ struct Format {
   bool keeps_vertex_order;
 };
 
+// Names the parameter in test listings (gtest would print its bytes).
+void PrintTo(const Format& f, std::ostream* os) { *os << f.name; }
+
 class RoundTrip : public testing::TestWithParam<Format> {};
 
 TEST_P(RoundTrip, Cube) {
