@@ -11,7 +11,8 @@ file(GLOB MEDIAL_TEST_SOURCES CONFIGURE_DEPENDS
 
 add_executable(medial_tests ${MEDIAL_TEST_SUPPORT} ${MEDIAL_TEST_SOURCES})
 target_include_directories(medial_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(medial_tests PRIVATE medial::medial TBB::tbb GTest::gtest GTest::gtest_main)
+target_link_libraries(medial_tests PRIVATE medial::medial TBB::tbb GTest::gtest GTest::gtest_main
+                      nlohmann_json::nlohmann_json)
 target_compile_definitions(medial_tests PRIVATE
   MEDIAL_CLI_PATH="$<TARGET_FILE:medial_cli>"
   MEDIAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
