@@ -112,6 +112,8 @@ int run_points(const PointsArgs& args) {
                         {"outside", s.outside},
                         {"crossing_boundary", s.crossing},
                         {"flux_tested", s.flux_tested},
+                        {"pruned_not_salient", s.pruned},
+                        {"count_only", s.count_only},
                         {"flagged", s.flagged}});
     }
     const RejectionCounts& rej = result.rejected;
@@ -136,6 +138,8 @@ int run_points(const PointsArgs& args) {
           {"coarse_flux_threshold", d.coarse_flux_threshold},
           {"final_flux_threshold", d.final_flux_threshold},
           {"coarse_sphere_scale", d.coarse_sphere_scale},
+          {"corner_spread_rel_angle", d.corner_spread_rel_angle},
+          {"prune_non_salient", d.prune_non_salient},
           {"foot_point_tolerance", result.foot_tolerance},
           {"threads", threads},
           {"encoding", args.ascii ? "ascii" : "binary_little_endian"},
@@ -143,7 +147,11 @@ int run_points(const PointsArgs& args) {
         {"octree",
          {{"levels", levels},
           {"interior_voxels", result.detect.interior_voxels},
-          {"flagged_finest_voxels", result.detect.finest.size()}}},
+          {"finest_voxels_searched", result.detect.finest.size()},
+          {"finest_low_corner_spread", result.low_spread_voxels},
+          {"finest_low_flux", result.low_flux_voxels},
+          {"finest_sampled", static_cast<int64_t>(result.detect.finest.size()) - result.low_spread_voxels -
+                                 result.low_flux_voxels}}},
         {"points",
          {{"found", result.points.size()},
           {"voxels_without_point", result.voxels_without_point},

@@ -41,6 +41,9 @@ void DetectOptions::validate() const {
   if (!(final_flux_threshold >= 0.0 && final_flux_threshold < 0.5)) {
     throw InvalidInputError("detect.final_flux_threshold must be in [0, 0.5)");
   }
+  if (!(corner_spread_rel_angle >= 0.0 && corner_spread_rel_angle <= 1.0)) {
+    throw InvalidInputError("detect.corner_spread_rel_angle must be in [0, 1]");
+  }
   if (!(coarse_sphere_scale >= 1.0 && coarse_sphere_scale <= 2.0)) {
     throw InvalidInputError("detect.coarse_sphere_scale must be in [1, 2]");
   }

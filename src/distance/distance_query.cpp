@@ -158,6 +158,26 @@ bool range_callback(RTCPointQueryFunctionArguments* args) {
   return false;
 }
 
+struct EmptinessSearch {
+  const DistanceQuery::Impl* impl;
+  Vec3 p;
+  double radius2;
+  bool found;
+};
+
+bool emptiness_callback(RTCPointQueryFunctionArguments* args) {
+  auto* search = static_cast<EmptinessSearch*>(args->userPtr);
+  if (search->found) return false;
+  const auto t = static_cast<int32_t>(args->primID);
+  const DistanceQuery::Impl& impl = *search->impl;
+  const TrianglePoint tp =
+      closest_point_on_triangle(search->p, impl.corner(t, 0), impl.corner(t, 1), impl.corner(t, 2));
+  if (!(squared_norm(tp.point - search->p) < search->radius2)) return false;
+  search->found = true;
+  args->query->radius = 0.0f;  // ends the traversal
+  return true;
+}
+
 // Ray parity: every hit is recorded and rejected so that traversal goes on.
 struct ParityContext {
   RTCIntersectContext context;  // first member: Embree hands us a pointer to it
@@ -451,6 +471,33 @@ bool DistanceQuery::candidates(const Vec3& c, double radius, size_t max_count, C
     out.triangles.push_back(t);
   }
   return true;
+}
+
+bool DistanceQuery::closer_than(const Vec3& p, double radius, const CandidateSet* candidates) const {
+  const Impl& m = *impl_;
+  if (!(radius > 0.0)) return false;
+  const double radius2 = radius * radius;
+  if (candidates) {
+    const double offset = distance(p, candidates->center) + m.cull_margin;
+    for (size_t k = 0; k < candidates->triangles.size(); ++k) {
+      if (candidates->distances[k] - offset > radius) break;
+      const int32_t t = candidates->triangles[k];
+      const TrianglePoint tp = closest_point_on_triangle(p, m.corner(t, 0), m.corner(t, 1), m.corner(t, 2));
+      if (squared_norm(tp.point - p) < radius2) return true;
+    }
+    return false;
+  }
+  EmptinessSearch search{&m, p, radius2, false};
+  RTCPointQuery query{};
+  query.x = static_cast<float>(p.x);
+  query.y = static_cast<float>(p.y);
+  query.z = static_cast<float>(p.z);
+  query.time = 0.0f;
+  query.radius = float_radius(radius + m.cull_margin);
+  RTCPointQueryContext context;
+  rtcInitPointQueryContext(&context);
+  rtcPointQuery(m.scene, &query, &context, emptiness_callback, &search);
+  return search.found;
 }
 
 bool DistanceQuery::inside_by_parity(const Vec3& p) const { return impl_->parity_inside(p); }

@@ -55,8 +55,41 @@ struct VoxelCounts {
 struct VoxelOutcome {
   std::optional<Candidate> point;
   bool low_flux = false;
+  bool low_spread = false;
 };
 
+// The cube's 8 corners lie on its circumscribed sphere: they come first among the sphere
+// samples. The corner spread test needs their closest points anyway, and a sheet that
+// separates two corners is crossed by the rays leaving them, often inside the voxel.
+constexpr size_t kCorners = 8;
+
+std::vector<Vec3> sample_directions(const std::vector<Vec3>& flux_directions) {
+  std::vector<Vec3> dirs;
+  const double s = 1.0 / std::sqrt(3.0);
+  for (int corner = 0; corner < 8; ++corner) {
+    dirs.push_back({(corner & 4) ? s : -s, (corner & 2) ? s : -s, (corner & 1) ? s : -s});
+  }
+  dirs.insert(dirs.end(), flux_directions.begin(), flux_directions.end());
+  return dirs;
+}
+
+// Whether grad D at the inside samples [0, n) spreads by more than `min_angle`.
+bool gradients_spread(const std::vector<Vec3>& samples, const std::vector<ClosestPoint>& feet, size_t n,
+                      double min_angle) {
+  Vec3 g[kCorners];
+  size_t k = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (!feet[i].inside || !(feet[i].distance > 0.0)) continue;
+    g[k++] = (samples[i] - feet[i].point) / feet[i].distance;
+  }
+  const double max_cos = std::cos(min_angle);
+  for (size_t i = 0; i < k; ++i)
+    for (size_t j = i + 1; j < k; ++j)
+      if (dot(g[i], g[j]) < max_cos) return true;
+  return false;
+}
+
+// `directions`: sample_directions(), the 8 corners then the m flux directions.
 VoxelOutcome sample_voxel(const DistanceQuery& query, const VoxelGrid& grid, const VoxelIndex& v, bool crossing,
                           const std::vector<Vec3>& directions, const MedialPointsOptions& options,
                           const Resolved& resolved, CandidateSet& candidates, std::vector<Vec3>& samples,
@@ -75,14 +108,29 @@ VoxelOutcome sample_voxel(const DistanceQuery& query, const VoxelGrid& grid, con
   feet.resize(m);
   for (size_t i = 0; i < m; ++i) samples[i] = c + rho * directions[i];
   size_t known = 0;  // feet[0, known) are computed
-  VoxelOutcome outcome;
-  if (!crossing) {
-    // Spec 2.4.3: the finest level's flux test, on the samples RETRACT starts from.
-    for (; known < m; ++known) {
+  auto compute_until = [&](size_t n) {
+    for (; known < n; ++known) {
       feet[known] = closest(samples[known]);
       hint = feet[known].triangle;
     }
-    if (!(inward_flux(directions, samples, feet) > options.detect.final_flux_threshold)) {
+  };
+  VoxelOutcome outcome;
+  const bool spread_applies =
+      !crossing && options.detect.corner_spread_rel_angle > 0.0 && cc.distance + rho < resolved.min_radius;
+  if (spread_applies) {
+    compute_until(kCorners);
+    const double min_angle = options.detect.corner_spread_rel_angle * 2.0 * options.min_object_angle;
+    if (!gradients_spread(samples, feet, kCorners, min_angle)) {
+      outcome.low_spread = true;
+      return outcome;
+    }
+  } else if (!crossing) {
+    // Spec 2.4.3: the finest level's flux test, on the samples RETRACT starts from.
+    compute_until(m);
+    const std::vector<Vec3> flux_dirs(directions.begin() + kCorners, directions.end());
+    const std::vector<Vec3> flux_samples(samples.begin() + kCorners, samples.end());
+    const std::vector<ClosestPoint> flux_feet(feet.begin() + kCorners, feet.end());
+    if (!(inward_flux(flux_dirs, flux_samples, flux_feet) > options.detect.final_flux_threshold)) {
       outcome.low_flux = true;
       return outcome;
     }
@@ -93,11 +141,7 @@ VoxelOutcome sample_voxel(const DistanceQuery& query, const VoxelGrid& grid, con
   for (size_t i = 0; i < m; ++i) {
     const Vec3& d = directions[i];
     const Vec3& p = samples[i];
-    if (i >= known) {
-      feet[i] = closest(p);
-      hint = feet[i].triangle;
-      known = i + 1;
-    }
+    compute_until(i + 1);
     const ClosestPoint& cp = feet[i];
     if (!cp.inside || !(cp.distance > 0.0)) {
       ++rej.sample_outside;
@@ -210,7 +254,7 @@ MedialPointsResult find_medial_points(const DistanceQuery& query, const MedialPo
   result.times.detect_s = seconds_since(t0);
 
   t0 = std::chrono::steady_clock::now();
-  const std::vector<Vec3> directions = sphere_directions(options.detect.samples_per_sphere);
+  const std::vector<Vec3> directions = sample_directions(sphere_directions(options.detect.samples_per_sphere));
   const std::vector<VoxelIndex>& voxels = result.detect.finest;
   std::vector<VoxelOutcome> found(voxels.size());
   tbb::enumerable_thread_specific<VoxelCounts> counts;
@@ -245,6 +289,10 @@ MedialPointsResult find_medial_points(const DistanceQuery& query, const MedialPo
   for (size_t n = 0; n < voxels.size(); ++n) {
     if (found[n].low_flux) {
       ++result.low_flux_voxels;
+      continue;
+    }
+    if (found[n].low_spread) {
+      ++result.low_spread_voxels;
       continue;
     }
     if (!found[n].point) {

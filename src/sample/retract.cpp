@@ -16,27 +16,45 @@ RetractResult retract(const DistanceQuery& query, const Vec3& p, const ClosestPo
   RetractResult r;
   Vec3 before = p;
   Vec3 after = q;
-  r.near_foot = p_foot;
-  r.far_foot = q_foot;
+  bool moved_after = false;
   const double tolerance2 = tolerance * tolerance;
-  // 200 halvings take any double interval below any positive tolerance; the bound
-  // only guards against a NaN tolerance.
+  // A midpoint whose foot point is still B(p) is exactly |mid - B(p)| from the mesh, so
+  // "some triangle is closer than that, by more than rounding" means grad D(mid) !=
+  // grad D(p). This early-exit emptiness test replaces a full closest-point query (3-4x
+  // cheaper, distance-queries.md). A midpoint outside the solid is caught too: the ray
+  // left through a triangle that is closer than B(p). 200 halvings take any double
+  // interval below any positive tolerance; the bound only guards against NaN.
+  // Rounding noise only: distances to the triangles sharing one foot point agree to a few
+  // ulps, and 1e-12 * diagonal is far above that (foot_tolerance is 1e-7 * diagonal).
+  const double slack = 1e-5 * foot_tolerance;
   while (squared_norm(after - before) > tolerance2 && r.iterations < 200) {
     const Vec3 mid = (before + after) * 0.5;
-    const ClosestPoint cm =
-        candidates ? query.closest_point(mid, *candidates) : query.closest_point(mid, r.near_foot.triangle);
     ++r.iterations;
-    // A midpoint outside the solid is past the medial surface: its unsigned foot point
-    // cannot be B(p) (spec 3.3).
-    if (!cm.inside || distance(cm.point, p_foot.point) > foot_tolerance) {
+    if (query.closer_than(mid, distance(mid, p_foot.point) - slack, candidates)) {
       after = mid;
-      r.far_foot = cm;
+      moved_after = true;
     } else {
       before = mid;
-      r.near_foot = cm;
     }
   }
   r.point = before;
+  auto closest = [&](const Vec3& x) {
+    return candidates ? query.closest_point(x, *candidates) : query.closest_point(x, p_foot.triangle);
+  };
+  r.near_foot = before == p ? p_foot : closest(before);
+  if (distance(r.near_foot.point, p_foot.point) > foot_tolerance) {
+    // x lies within `slack` of the sheet and the other side wins the tie there: the spoke
+    // on x's side still ends on B(p)'s triangle.
+    const auto& tri = query.mesh().triangles[static_cast<size_t>(p_foot.triangle)];
+    const auto& V = query.mesh().vertices;
+    const TrianglePoint tp = closest_point_on_triangle(before, V[static_cast<size_t>(tri[0])],
+                                                       V[static_cast<size_t>(tri[1])], V[static_cast<size_t>(tri[2])]);
+    ClosestPoint own = p_foot;
+    own.point = tp.point;
+    own.distance = distance(tp.point, before);
+    r.near_foot = own;
+  }
+  r.far_foot = moved_after ? closest(after) : q_foot;
   r.far_end_inside = r.far_foot.inside;
   return r;
 }

@@ -68,7 +68,9 @@ TEST_P(PipelineOnSolid, RadiusIsTheDistanceToTheSurfaceAndSpokesEndOnIt) {
     ASSERT_NEAR(pts.object_angle[n], expected_angle, 1e-12);
     // At most one point per voxel, and the point is in its voxel.
     ASSERT_TRUE(ac.result.detect.grid.contains(pts.voxel[n], pts.position[n]));
-    if (n > 0) ASSERT_LT(pts.voxel[n - 1], pts.voxel[n]);
+    if (n > 0) {
+      ASSERT_LT(pts.voxel[n - 1], pts.voxel[n]);
+    }
   }
 }
 

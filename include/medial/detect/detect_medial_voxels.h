@@ -34,6 +34,14 @@ struct DetectOptions {
   // ((1 - d^2/rho^2) >= 0.55 at 1.5). Nested spheres keep spec 2.3's candidate
   // containment. Range [1, 2].
   double coarse_sphere_scale = 1.5;
+  // Finest level, where no salient point can have r >= min_radius: sample a voxel only
+  // when the gradients at two of its corners (or its centre) differ by more than
+  // corner_spread_rel_angle * 2 * min_object_angle. Across a sheet of object angle theta
+  // grad D turns by 2 theta, and a planar sheet through a cube always has corners on both
+  // sides, so 0.5 leaves a factor 2 for curved sheets and edge feet. 8 closest points
+  // instead of the flux's 128. 0 disables the test (the flux test then decides alone).
+  // Range [0, 1].
+  double corner_spread_rel_angle = 0.5;
   // Skip balls that provably hold no salient medial point (see SalienceBounds). Turning
   // it off only costs time; it exists to measure the prune.
   bool prune_non_salient = true;
@@ -71,8 +79,8 @@ struct DetectLevelStats {
 
 // The finest level's flux test shares its sphere samples with RETRACT, so detection
 // stops one step short: it returns the finest voxels that survive the octree, and
-// find_medial_points() applies final_flux_threshold to those that do not cross the
-// boundary (spec 2.4.3) while it samples them.
+// find_medial_points() applies the finest level's test (the corner spread, or the flux
+// threshold where the spread test does not apply; spec 2.4.3) while it samples them.
 struct DetectResult {
   VoxelGrid grid;
   std::vector<VoxelIndex> finest;        // finest voxels to sample, centre inside, sorted (i, j, k)

@@ -75,6 +75,11 @@ class DistanceQuery {
   // guarantees for every p in the ball (c, rho) when the set's radius is D(c) + 2 rho.
   ClosestPoint closest_point(const Vec3& p, const CandidateSet& candidates) const;
 
+  // Whether some triangle is strictly closer to p than `radius`: an early-exit emptiness
+  // test of the ball (p, radius), which stops at the first triangle inside it. Over the
+  // candidate set when given (same precondition as above), else over the whole mesh.
+  bool closer_than(const Vec3& p, double radius, const CandidateSet* candidates = nullptr) const;
+
   // Batch form, parallel over points; out[i] = closest_point(points[i]).
   std::vector<ClosestPoint> closest_points(const std::vector<Vec3>& points) const;
 

@@ -77,6 +77,7 @@ struct MedialPointsResult {
   MedialPoints points;
   DetectResult detect;
   RejectionCounts rejected;
+  int64_t low_spread_voxels = 0;     // finest voxels whose corner gradients agree (no salient sheet)
   int64_t low_flux_voxels = 0;       // finest voxels inside the solid with AOF- <= final threshold
   int64_t voxels_without_point = 0;  // voxels sampled by RETRACT that produced no point
   int64_t retractions = 0;           // RETRACT calls

@@ -25,7 +25,8 @@ struct RetractResult {
 // different foot point q_foot, halves [p, q] until |p - q| <= tolerance, keeping p
 // before and q past the first medial point on the segment (the lemma of [I09]).
 // Every returned point is therefore within `tolerance` of the medial surface along
-// the ray. Closest points are taken over `candidates` when given (they must contain the
+// the ray. Each step is an early-exit emptiness test ("is a triangle closer than
+// B(p)?"), not a closest-point query; the two ends get one full query each. Closest points are taken over `candidates` when given (they must contain the
 // closest triangle of every point of the segment), otherwise over the whole mesh.
 RetractResult retract(const DistanceQuery& query, const Vec3& p, const ClosestPoint& p_foot,
                       const Vec3& q, const ClosestPoint& q_foot, double tolerance,
