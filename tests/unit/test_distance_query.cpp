@@ -103,6 +103,12 @@ TEST(DistanceQuery, CandidateSetsOfABallGiveExactClosestPoints) {
         ASSERT_EQ(listed.distance, full.distance) << shape.name;
         ASSERT_EQ(listed.triangle, full.triangle) << shape.name;
         ASSERT_EQ(listed.inside, full.inside) << shape.name;
+        // The emptiness test agrees with the distance, over the set and over the BVH.
+        for (const double f : {0.999, 0.999999, 1.000001, 1.001}) {
+          const double r = full.distance * f;
+          ASSERT_EQ(query.closer_than(p, r), full.distance < r) << shape.name;
+          ASSERT_EQ(query.closer_than(p, r, &set), full.distance < r) << shape.name;
+        }
       }
     }
     // A too-small cap reports the overflow.
