@@ -134,6 +134,7 @@ int run_points(const PointsArgs& args) {
           {"min_radius", result.min_radius},
           {"choice", args.choice},
           {"samples_per_sphere", d.samples_per_sphere},
+          {"rays_per_voxel", options.rays_per_voxel},
           {"start_level", d.start_level},
           {"coarse_flux_threshold", d.coarse_flux_threshold},
           {"final_flux_threshold", d.final_flux_threshold},
@@ -220,8 +221,12 @@ Command add_points_command(CLI::App& parent) {
   app->add_option("--choice", args->choice, "Which salient point a voxel keeps: first (in sample order) or max-angle")
       ->default_val(args->choice)
       ->check(CLI::IsMember({"first", "max-angle"}));
-  app->add_option("--samples-per-sphere", args->options.detect.samples_per_sphere, "m, samples on each voxel's sphere")
+  app->add_option("--samples-per-sphere", args->options.detect.samples_per_sphere,
+                  "m, flux samples on each voxel's sphere")
       ->default_val(defaults.detect.samples_per_sphere);
+  app->add_option("--rays-per-voxel", args->options.rays_per_voxel,
+                  "RETRACT rays per flagged finest voxel, after its 8 corners")
+      ->default_val(defaults.rays_per_voxel);
   app->add_option("--start-level", args->options.detect.start_level, "First octree level tested (2^k voxels per side)")
       ->default_val(defaults.detect.start_level);
   app->add_option("--coarse-flux-threshold", args->options.detect.coarse_flux_threshold,

@@ -115,6 +115,7 @@ struct Evaluation {
   bool subdivide = false;  // coarse: examine the 8 children; finest: hand to RETRACT
   bool search = true;      // the children still search (false: count only)
   bool interior_centre = false;  // finest level: the centre is inside
+  ClosestPoint centre;           // B(c)
   double flux = std::numeric_limits<double>::quiet_NaN();  // NaN when not computed
 };
 
@@ -128,6 +129,7 @@ Evaluation evaluate(const DistanceQuery& query, const VoxelGrid& grid, int32_t l
   const ClosestPoint cc = query.closest_point(c);
   Evaluation e;
   e.interior_centre = finest && cc.inside;
+  e.centre = cc;
   // The ball (c, rho) holds the voxel.
   const bool all_outside = !cc.inside && cc.distance > rho;
   const bool all_inside = cc.inside && cc.distance >= rho_test;
@@ -137,6 +139,12 @@ Evaluation evaluate(const DistanceQuery& query, const VoxelGrid& grid, int32_t l
     e.subdivide = !finest && !all_inside && !all_outside;
     e.search = false;
     if (!finest && all_inside) e.verdict = Verdict::Interior;
+    return e;
+  }
+  if (finest && all_inside && options.corner_spread_rel_angle > 0.0 && cc.distance + rho < salience.min_radius) {
+    // The corner spread test, cheaper than a candidate list, decides while sampling.
+    e.verdict = Verdict::Flux;
+    e.subdivide = true;
     return e;
   }
   // Spec 2.3: every point of the ball has its closest triangle within D(c) + 2 rho of c.
@@ -224,6 +232,7 @@ DetectResult detect_medial_voxels(const DistanceQuery& query, const VoxelGrid& g
       if (finest) {
         result.finest.push_back(current[n].voxel);
         result.crossing.push_back(e.verdict == Verdict::Crossing ? 1 : 0);
+        result.centre_feet.push_back(e.centre);
       } else {
         const VoxelIndex& v = current[n].voxel;
         for (int32_t child = 0; child < 8; ++child) {

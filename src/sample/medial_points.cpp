@@ -73,31 +73,83 @@ std::vector<Vec3> sample_directions(const std::vector<Vec3>& flux_directions) {
   return dirs;
 }
 
-// Whether grad D at the inside samples [0, n) spreads by more than `min_angle`.
-bool gradients_spread(const std::vector<Vec3>& samples, const std::vector<ClosestPoint>& feet, size_t n,
-                      double min_angle) {
-  Vec3 g[kCorners];
-  size_t k = 0;
-  for (size_t i = 0; i < n; ++i) {
-    if (!feet[i].inside || !(feet[i].distance > 0.0)) continue;
-    g[k++] = (samples[i] - feet[i].point) / feet[i].distance;
+// grad D at the finest grid's corners, computed once for all the voxels that share them
+// (8 voxels per corner), in a fixed order: the corner spread test costs one closest point
+// per voxel instead of eight.
+class CornerGradients {
+ public:
+  CornerGradients(const DistanceQuery& query, const VoxelGrid& grid, const std::vector<VoxelIndex>& voxels,
+                  const std::vector<uint8_t>& use) {
+    for (size_t n = 0; n < voxels.size(); ++n) {
+      if (!use[n]) continue;
+      for (int corner = 0; corner < 8; ++corner) keys_.push_back(key(voxels[n], corner));
+    }
+    std::sort(keys_.begin(), keys_.end());
+    keys_.erase(std::unique(keys_.begin(), keys_.end()), keys_.end());
+    gradient_.resize(keys_.size());
+    valid_.resize(keys_.size());
+    const double s = 1.0 / std::sqrt(3.0);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, keys_.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+      int32_t hint = -1;
+      for (size_t n = r.begin(); n != r.end(); ++n) {
+        const uint64_t k = keys_[n];
+        const VoxelIndex v{static_cast<int32_t>(k >> 42), static_cast<int32_t>((k >> 21) & kMask),
+                           static_cast<int32_t>(k & kMask)};
+        // The corner as the sphere sample of the voxel below-left of it.
+        const Vec3 p = grid.center(grid.finest_level, {v[0] - 1, v[1] - 1, v[2] - 1}) +
+                       grid.circumradius(grid.finest_level) * Vec3{s, s, s};
+        const ClosestPoint cp = query.closest_point(p, hint);
+        hint = cp.triangle;
+        valid_[n] = cp.inside && cp.distance > 0.0;
+        gradient_[n] = valid_[n] ? (p - cp.point) / cp.distance : Vec3{};
+      }
+    });
   }
-  const double max_cos = std::cos(min_angle);
-  for (size_t i = 0; i < k; ++i)
-    for (size_t j = i + 1; j < k; ++j)
-      if (dot(g[i], g[j]) < max_cos) return true;
-  return false;
-}
+
+  size_t size() const { return keys_.size(); }
+
+  // Whether grad D at the voxel's inside corners spreads by more than `min_angle`.
+  bool spread(const VoxelIndex& v, double min_angle) const {
+    Vec3 g[8];
+    int n = 0;
+    for (int corner = 0; corner < 8; ++corner) {
+      const size_t at = static_cast<size_t>(std::lower_bound(keys_.begin(), keys_.end(), key(v, corner)) - keys_.begin());
+      if (valid_[at]) g[n++] = gradient_[at];
+    }
+    const double max_cos = std::cos(min_angle);
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j)
+        if (dot(g[i], g[j]) < max_cos) return true;
+    return false;
+  }
+
+ private:
+  static constexpr uint64_t kMask = (uint64_t{1} << 21) - 1;
+  static uint64_t key(const VoxelIndex& v, int corner) {
+    const auto i = static_cast<uint64_t>(v[0] + (corner >> 2));
+    const auto j = static_cast<uint64_t>(v[1] + ((corner >> 1) & 1));
+    const auto k = static_cast<uint64_t>(v[2] + (corner & 1));
+    return (i << 42) | (j << 21) | k;
+  }
+  std::vector<uint64_t> keys_;
+  std::vector<Vec3> gradient_;
+  std::vector<uint8_t> valid_;
+};
 
 // `directions`: sample_directions(), the 8 corners then the m flux directions.
-VoxelOutcome sample_voxel(const DistanceQuery& query, const VoxelGrid& grid, const VoxelIndex& v, bool crossing,
+VoxelOutcome sample_voxel(const DistanceQuery& query, const VoxelGrid& grid, const VoxelIndex& v,
+                          const ClosestPoint& cc, bool crossing, bool spread_applies, const CornerGradients& corners,
                           const std::vector<Vec3>& directions, const MedialPointsOptions& options,
                           const Resolved& resolved, CandidateSet& candidates, std::vector<Vec3>& samples,
                           std::vector<ClosestPoint>& feet, VoxelCounts& counts) {
+  VoxelOutcome outcome;
+  if (spread_applies && !corners.spread(v, options.detect.corner_spread_rel_angle * 2.0 * options.min_object_angle)) {
+    outcome.low_spread = true;
+    return outcome;
+  }
   const int32_t level = grid.finest_level;
   const Vec3 c = grid.center(level, v);
   const double rho = grid.circumradius(level);
-  const ClosestPoint cc = query.closest_point(c);
   const bool listed = query.candidates(c, cc.distance + 2.0 * rho, kMaxCandidates, candidates);
   const CandidateSet* list = listed ? &candidates : nullptr;
   int32_t hint = cc.triangle;
@@ -114,17 +166,7 @@ VoxelOutcome sample_voxel(const DistanceQuery& query, const VoxelGrid& grid, con
       hint = feet[known].triangle;
     }
   };
-  VoxelOutcome outcome;
-  const bool spread_applies =
-      !crossing && options.detect.corner_spread_rel_angle > 0.0 && cc.distance + rho < resolved.min_radius;
-  if (spread_applies) {
-    compute_until(kCorners);
-    const double min_angle = options.detect.corner_spread_rel_angle * 2.0 * options.min_object_angle;
-    if (!gradients_spread(samples, feet, kCorners, min_angle)) {
-      outcome.low_spread = true;
-      return outcome;
-    }
-  } else if (!crossing) {
+  if (!spread_applies && !crossing) {
     // Spec 2.4.3: the finest level's flux test, on the samples RETRACT starts from.
     compute_until(m);
     const std::vector<Vec3> flux_dirs(directions.begin() + kCorners, directions.end());
@@ -226,6 +268,9 @@ void MedialPointsOptions::validate() const {
   }
   if (min_radius && !(*min_radius >= 0.0)) throw InvalidInputError("min_radius must be >= 0 model units");
   if (!(min_radius_rel_bbox >= 0.0)) throw InvalidInputError("min_radius_rel_bbox must be >= 0");
+  if (rays_per_voxel < 2 || rays_per_voxel > 4096 || rays_per_voxel % 2 != 0) {
+    throw InvalidInputError("rays_per_voxel must be even and in [2, 4096], got " + std::to_string(rays_per_voxel));
+  }
   detect.validate();
 }
 
@@ -254,9 +299,22 @@ MedialPointsResult find_medial_points(const DistanceQuery& query, const MedialPo
   result.times.detect_s = seconds_since(t0);
 
   t0 = std::chrono::steady_clock::now();
-  const std::vector<Vec3> directions = sample_directions(sphere_directions(options.detect.samples_per_sphere));
+  const std::vector<Vec3> directions = sample_directions(sphere_directions(options.rays_per_voxel));
   const std::vector<VoxelIndex>& voxels = result.detect.finest;
   std::vector<VoxelOutcome> found(voxels.size());
+  // Which voxels take the corner spread test: inside the solid, where no salient point can
+  // have r >= min_radius (D(c) + rho < min_radius, decided from the centre's distance).
+  std::vector<uint8_t> spread_applies(voxels.size(), 0);
+  if (options.detect.corner_spread_rel_angle > 0.0) {
+    const double rho = grid.circumradius(grid.finest_level);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, voxels.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t n = r.begin(); n != r.end(); ++n) {
+        if (result.detect.crossing[n]) continue;
+        spread_applies[n] = result.detect.centre_feet[n].distance + rho < resolved.min_radius ? 1 : 0;
+      }
+    });
+  }
+  const CornerGradients corners(query, grid, voxels, spread_applies);
   tbb::enumerable_thread_specific<VoxelCounts> counts;
   for (size_t begin = 0; begin < voxels.size(); begin += kBatch) {
     const size_t end = std::min(voxels.size(), begin + kBatch);
@@ -266,8 +324,9 @@ MedialPointsResult find_medial_points(const DistanceQuery& query, const MedialPo
       std::vector<ClosestPoint> feet;
       VoxelCounts& local = counts.local();
       for (size_t n = r.begin(); n != r.end(); ++n) {
-        found[n] = sample_voxel(query, grid, voxels[n], result.detect.crossing[n] != 0, directions, options,
-                                resolved, candidates, samples, feet, local);
+        found[n] = sample_voxel(query, grid, voxels[n], result.detect.centre_feet[n], result.detect.crossing[n] != 0,
+                                spread_applies[n] != 0,
+                                corners, directions, options, resolved, candidates, samples, feet, local);
       }
     });
     if (progress) progress("retract", static_cast<int64_t>(end), static_cast<int64_t>(voxels.size()));

@@ -7,12 +7,10 @@
 #include <vector>
 
 #include "medial/detect/voxel_grid.h"
+#include "medial/distance/distance_query.h"
 
 namespace medial {
 
-class DistanceQuery;
-struct ClosestPoint;
-struct CandidateSet;
 
 // Called from the calling thread between batches: (stage, done, total).
 using ProgressCallback = std::function<void(const std::string& stage, int64_t done, int64_t total)>;
@@ -85,6 +83,7 @@ struct DetectResult {
   VoxelGrid grid;
   std::vector<VoxelIndex> finest;        // finest voxels to sample, centre inside, sorted (i, j, k)
   std::vector<uint8_t> crossing;         // per `finest` voxel: its sphere meets the boundary
+  std::vector<ClosestPoint> centre_feet;  // per `finest` voxel: B(c) of its centre
   std::vector<DetectLevelStats> levels;  // start_level .. finest_level (finest: before the flux test)
   int64_t interior_voxels = 0;           // finest voxels whose centre is inside the solid
 };

@@ -50,6 +50,9 @@ struct MedialPointsOptions {
   std::optional<double> min_radius;
   double min_radius_rel_bbox = 0.25;
   PointChoice choice = PointChoice::FirstAccepted;
+  // Rays per flagged finest voxel: its 8 corners, then this many spherical-Fibonacci
+  // directions on its circumscribed sphere (spec 4.1). Even, range [2, 4096].
+  int32_t rays_per_voxel = 128;
   DetectOptions detect;
 
   // Throws InvalidInputError naming the first field out of range.
