@@ -32,26 +32,36 @@ int run_guarded(const std::function<int()>& body) {
   }
 }
 
-PreparedMesh load_mesh(const std::string& path, bool quiet) {
+LoadedMesh load_mesh(const std::string& path, bool quiet) {
+  LoadedMesh loaded;
+  auto t0 = std::chrono::steady_clock::now();
   ReadMeshResult read = read_mesh(path);
-  if (!quiet && read.welded_vertices > 0) {
+  loaded.read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  loaded.format = read.format;
+  loaded.welded_vertices = read.welded_vertices;
+  loaded.skipped_primitives = read.skipped_primitives;
+  // OBJ and STL readers give every face corner its own vertex, so welding is routine
+  // there; in indexed formats a duplicate vertex is worth a note.
+  const bool indexed = read.format == "off" || read.format == "ply";
+  if (!quiet && indexed && read.welded_vertices > 0) {
     std::cerr << "medial: note: welded " << read.welded_vertices
               << " duplicate vertices (identical coordinates)\n";
   }
   if (!quiet && read.skipped_primitives > 0) {
-    std::cerr << "medial: note: ignored " << read.skipped_primitives
-              << " point and line primitives\n";
+    std::cerr << "medial: note: ignored " << read.skipped_primitives << " point and line primitives\n";
   }
-  PreparedMesh prepared = prepare_mesh(std::move(read.mesh));
+  t0 = std::chrono::steady_clock::now();
+  loaded.prepared = prepare_mesh(std::move(read.mesh));
+  loaded.prepare_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const PreparedMesh& prepared = loaded.prepared;
   if (!quiet && prepared.removed_unreferenced_vertices > 0) {
-    std::cerr << "medial: note: removed " << prepared.removed_unreferenced_vertices
-              << " unreferenced vertices\n";
+    std::cerr << "medial: note: removed " << prepared.removed_unreferenced_vertices << " unreferenced vertices\n";
   }
   if (!quiet && prepared.flipped) {
-    std::cerr << "medial: note: the mesh was inside-out (signed volume "
-              << prepared.report.signed_volume << "); every triangle was reversed\n";
+    std::cerr << "medial: note: the mesh was inside-out (signed volume " << prepared.report.signed_volume
+              << "); every triangle was reversed\n";
   }
-  return prepared;
+  return loaded;
 }
 
 namespace {

@@ -34,9 +34,20 @@ Command add_points_command(CLI::App& parent);
 // matches the exception type when it throws.
 int run_guarded(const std::function<int()>& body);
 
-// Reads and prepares a mesh; prints notices (welded vertices, flipped orientation) to
-// stderr unless quiet. Throws IoError / InvalidInputError like the library.
-PreparedMesh load_mesh(const std::string& path, bool quiet);
+// A mesh as read and prepared, with what reading it took.
+struct LoadedMesh {
+  PreparedMesh prepared;
+  std::string format;               // lower-case extension
+  int64_t welded_vertices = 0;
+  int64_t skipped_primitives = 0;
+  double read_s = 0.0;
+  double prepare_s = 0.0;
+};
+
+// Reads and prepares a mesh; prints notices (duplicate vertices in indexed formats,
+// ignored primitives, flipped orientation) to stderr unless quiet. Throws IoError /
+// InvalidInputError like the library.
+LoadedMesh load_mesh(const std::string& path, bool quiet);
 
 // A one-line progress display on stderr, redrawn in place at most ~10 times a second.
 // Silent when stderr is not a terminal or when quiet.

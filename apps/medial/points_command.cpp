@@ -74,20 +74,10 @@ int run_points(const PointsArgs& args) {
   options.choice = args.choice == "max-angle" ? PointChoice::LargestObjectAngle : PointChoice::FirstAccepted;
   options.validate();  // before the (possibly long) read
 
-  auto t0 = std::chrono::steady_clock::now();
-  ReadMeshResult read = read_mesh(args.mesh_path);
-  const double read_s = seconds_since(t0);
-  if (!args.quiet && read.welded_vertices > 0) {
-    std::cerr << "medial: note: welded " << read.welded_vertices << " duplicate vertices\n";
-  }
-  t0 = std::chrono::steady_clock::now();
-  PreparedMesh prepared = prepare_mesh(std::move(read.mesh));
-  const double prepare_s = seconds_since(t0);
-  if (!args.quiet && prepared.flipped) {
-    std::cerr << "medial: note: the mesh was inside-out; every triangle was reversed\n";
-  }
+  const LoadedMesh loaded = load_mesh(args.mesh_path, args.quiet);
+  const PreparedMesh& prepared = loaded.prepared;
 
-  t0 = std::chrono::steady_clock::now();
+  auto t0 = std::chrono::steady_clock::now();
   const DistanceQuery query(prepared.mesh);
   const double bvh_s = seconds_since(t0);
 
@@ -122,7 +112,10 @@ int run_points(const PointsArgs& args) {
         {"medial_version", MEDIAL_VERSION},
         {"command", "points"},
         {"mesh", mesh_json(prepared, args.mesh_path)},
-        {"input", {{"format", read.format}, {"welded_vertices", read.welded_vertices}, {"skipped_primitives", read.skipped_primitives}}},
+        {"input",
+         {{"format", loaded.format},
+          {"welded_vertices", loaded.welded_vertices},
+          {"skipped_primitives", loaded.skipped_primitives}}},
         {"parameters",
          {{"resolution", result.detect.grid.resolution},
           {"voxel_size", result.voxel_size},
@@ -166,8 +159,8 @@ int run_points(const PointsArgs& args) {
             {"outside_voxel", rej.outside_voxel},
             {"not_salient", rej.not_salient}}}}},
         {"times_s",
-         {{"read", read_s},
-          {"prepare", prepare_s},
+         {{"read", loaded.read_s},
+          {"prepare", loaded.prepare_s},
           {"bvh", bvh_s},
           {"detect", result.times.detect_s},
           {"retract", result.times.retract_s},
@@ -235,6 +228,17 @@ Command add_points_command(CLI::App& parent) {
   app->add_option("--flux-threshold", args->options.detect.final_flux_threshold,
                   "Retract in finest voxels whose inward flux exceeds this (0: every interior voxel)")
       ->default_val(defaults.detect.final_flux_threshold);
+  app->add_option("--corner-spread-rel-angle", args->options.detect.corner_spread_rel_angle,
+                  "Finest level: sample a voxel when two corner gradients differ by more than this x 2 x "
+                  "min-object-angle (0: use the flux threshold)")
+      ->default_val(defaults.detect.corner_spread_rel_angle)
+      ->check(CLI::Range(0.0, 1.0));
+  app->add_option("--coarse-sphere-scale", args->options.detect.coarse_sphere_scale,
+                  "Coarse levels: flux sphere radius as a multiple of the voxel's circumsphere")
+      ->default_val(defaults.detect.coarse_sphere_scale)
+      ->check(CLI::Range(1.0, 2.0));
+  app->add_flag("--no-prune", [args](int64_t) { args->options.detect.prune_non_salient = false; },
+                "Search balls that provably hold no salient point too (slower, same output)");
   app->add_option("--threads", args->threads, "Worker threads (0: all cores); the output does not depend on it")
       ->default_val(0)
       ->check(CLI::Range(0, 1024));
