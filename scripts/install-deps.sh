@@ -9,7 +9,7 @@ packages=(
   libembree-dev libtbb-dev libassimp-dev
   libcli11-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev
-  python3
+  python3 python3-numpy
 )
 
 missing=()

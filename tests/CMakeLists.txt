@@ -20,3 +20,16 @@ target_compile_definitions(medial_tests PRIVATE
 add_dependencies(medial_tests medial_cli)
 medial_set_warnings(medial_tests)
 gtest_discover_tests(medial_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# The PLY loads with numpy. Debian's python3 has python3-numpy; another python3 first on
+# PATH (pyenv, conda) may not, so the system one is preferred. Exit 77 = skipped.
+find_program(MEDIAL_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT MEDIAL_SYSTEM_PYTHON)
+  find_program(MEDIAL_SYSTEM_PYTHON python3)
+endif()
+if(MEDIAL_SYSTEM_PYTHON)
+  add_test(NAME python.medial_ply_loads_with_numpy
+           COMMAND ${MEDIAL_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_medial_ply.py
+                   $<TARGET_FILE:medial_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(python.medial_ply_loads_with_numpy PROPERTIES SKIP_RETURN_CODE 77)
+endif()
