@@ -196,49 +196,49 @@ DetectResult detect_medial_voxels(const DistanceQuery& query, const VoxelGrid& g
 
   for (int32_t level = first_level; level <= grid.finest_level; ++level) {
     const bool finest = level == grid.finest_level;
-    std::vector<Evaluation> eval(current.size());
     const std::string stage = "detect level " + std::to_string(level) + "/" + std::to_string(grid.finest_level);
-    for (size_t begin = 0; begin < current.size(); begin += kBatch) {
-      const size_t end = std::min(current.size(), begin + kBatch);
-      tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 16), [&](const tbb::blocked_range<size_t>& r) {
-        CandidateSet candidates;
-        for (size_t n = r.begin(); n != r.end(); ++n) {
-          eval[n] = evaluate(query, grid, level, current[n], options, salience, directions, candidates);
-        }
-      });
-      if (progress) progress(stage, static_cast<int64_t>(end), static_cast<int64_t>(current.size()));
-    }
-
     DetectLevelStats stats;
     stats.level = level;
     stats.examined = static_cast<int64_t>(current.size());
     const int64_t finest_per_voxel = int64_t{1} << (3 * (grid.finest_level - level));
     std::vector<Task> next;
-    for (size_t n = 0; n < current.size(); ++n) {
-      const Evaluation& e = eval[n];
-      switch (e.verdict) {
-        case Verdict::Outside: ++stats.outside; break;
-        case Verdict::Interior: result.interior_voxels += finest_per_voxel; break;
-        case Verdict::Crossing: ++stats.crossing; break;
-        case Verdict::Flux: break;
-        case Verdict::Pruned: ++stats.pruned; break;
-        case Verdict::CountOnly: ++stats.count_only; break;
-      }
-      if (!std::isnan(e.flux)) ++stats.flux_tested;
-      if (e.verdict == Verdict::Pruned && !finest && !e.subdivide) result.interior_voxels += finest_per_voxel;
-      if (finest && e.interior_centre) ++result.interior_voxels;
-      if (!e.subdivide) continue;
-      if (e.search) ++stats.flagged;
-      if (finest) {
-        result.finest.push_back(current[n].voxel);
-        result.crossing.push_back(e.verdict == Verdict::Crossing ? 1 : 0);
-        result.centre_feet.push_back(e.centre);
-      } else {
-        const VoxelIndex& v = current[n].voxel;
-        for (int32_t child = 0; child < 8; ++child) {
-          next.push_back({{2 * v[0] + (child >> 2), 2 * v[1] + ((child >> 1) & 1), 2 * v[2] + (child & 1)}, e.search});
+    // Evaluate a batch in parallel, then fold it in voxel order: memory stays one batch.
+    std::vector<Evaluation> eval(std::min(current.size(), kBatch));
+    for (size_t begin = 0; begin < current.size(); begin += kBatch) {
+      const size_t end = std::min(current.size(), begin + kBatch);
+      tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 16), [&](const tbb::blocked_range<size_t>& r) {
+        CandidateSet candidates;
+        for (size_t n = r.begin(); n != r.end(); ++n) {
+          eval[n - begin] = evaluate(query, grid, level, current[n], options, salience, directions, candidates);
+        }
+      });
+      for (size_t n = begin; n < end; ++n) {
+        const Evaluation& e = eval[n - begin];
+        switch (e.verdict) {
+          case Verdict::Outside: ++stats.outside; break;
+          case Verdict::Interior: result.interior_voxels += finest_per_voxel; break;
+          case Verdict::Crossing: ++stats.crossing; break;
+          case Verdict::Flux: break;
+          case Verdict::Pruned: ++stats.pruned; break;
+          case Verdict::CountOnly: ++stats.count_only; break;
+        }
+        if (!std::isnan(e.flux)) ++stats.flux_tested;
+        if (e.verdict == Verdict::Pruned && !finest && !e.subdivide) result.interior_voxels += finest_per_voxel;
+        if (finest && e.interior_centre) ++result.interior_voxels;
+        if (!e.subdivide) continue;
+        if (e.search) ++stats.flagged;
+        if (finest) {
+          result.finest.push_back(current[n].voxel);
+          result.crossing.push_back(e.verdict == Verdict::Crossing ? 1 : 0);
+          result.centre_feet.push_back(e.centre);
+        } else {
+          const VoxelIndex& v = current[n].voxel;
+          for (int32_t child = 0; child < 8; ++child) {
+            next.push_back({{2 * v[0] + (child >> 2), 2 * v[1] + ((child >> 1) & 1), 2 * v[2] + (child & 1)}, e.search});
+          }
         }
       }
+      if (progress) progress(stage, static_cast<int64_t>(end), static_cast<int64_t>(current.size()));
     }
     result.levels.push_back(stats);
     if (finest) break;

@@ -301,7 +301,6 @@ MedialPointsResult find_medial_points(const DistanceQuery& query, const MedialPo
   t0 = std::chrono::steady_clock::now();
   const std::vector<Vec3> directions = sample_directions(sphere_directions(options.rays_per_voxel));
   const std::vector<VoxelIndex>& voxels = result.detect.finest;
-  std::vector<VoxelOutcome> found(voxels.size());
   // Which voxels take the corner spread test: inside the solid, where no salient point can
   // have r >= min_radius (D(c) + rho < min_radius, decided from the centre's distance).
   std::vector<uint8_t> spread_applies(voxels.size(), 0);
@@ -316,6 +315,9 @@ MedialPointsResult find_medial_points(const DistanceQuery& query, const MedialPo
   }
   const CornerGradients corners(query, grid, voxels, spread_applies);
   tbb::enumerable_thread_specific<VoxelCounts> counts;
+  MedialPoints& pts = result.points;
+  // Sample a batch in parallel, then append its points in voxel order.
+  std::vector<VoxelOutcome> found(std::min(voxels.size(), kBatch));
   for (size_t begin = 0; begin < voxels.size(); begin += kBatch) {
     const size_t end = std::min(voxels.size(), begin + kBatch);
     tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 8), [&](const tbb::blocked_range<size_t>& r) {
@@ -324,11 +326,29 @@ MedialPointsResult find_medial_points(const DistanceQuery& query, const MedialPo
       std::vector<ClosestPoint> feet;
       VoxelCounts& local = counts.local();
       for (size_t n = r.begin(); n != r.end(); ++n) {
-        found[n] = sample_voxel(query, grid, voxels[n], result.detect.centre_feet[n], result.detect.crossing[n] != 0,
-                                spread_applies[n] != 0,
-                                corners, directions, options, resolved, candidates, samples, feet, local);
+        found[n - begin] = sample_voxel(query, grid, voxels[n], result.detect.centre_feet[n],
+                                        result.detect.crossing[n] != 0, spread_applies[n] != 0, corners, directions,
+                                        options, resolved, candidates, samples, feet, local);
       }
     });
+    for (size_t n = begin; n < end; ++n) {
+      const VoxelOutcome& outcome = found[n - begin];
+      if (outcome.low_flux) {
+        ++result.low_flux_voxels;
+      } else if (outcome.low_spread) {
+        ++result.low_spread_voxels;
+      } else if (!outcome.point) {
+        ++result.voxels_without_point;
+      } else {
+        const Candidate& cand = *outcome.point;
+        pts.position.push_back(cand.x);
+        pts.radius.push_back(cand.r);
+        pts.object_angle.push_back(cand.theta);
+        pts.spoke_a.push_back(cand.ua);
+        pts.spoke_b.push_back(cand.ub);
+        pts.voxel.push_back(voxels[n]);
+      }
+    }
     if (progress) progress("retract", static_cast<int64_t>(end), static_cast<int64_t>(voxels.size()));
   }
   // Integer sums: the same whatever the split between threads.
@@ -342,29 +362,6 @@ MedialPointsResult find_medial_points(const DistanceQuery& query, const MedialPo
     r.outside_voxel += c.rejected.outside_voxel;
     r.not_salient += c.rejected.not_salient;
     result.retractions += c.retractions;
-  }
-
-  MedialPoints& pts = result.points;
-  for (size_t n = 0; n < voxels.size(); ++n) {
-    if (found[n].low_flux) {
-      ++result.low_flux_voxels;
-      continue;
-    }
-    if (found[n].low_spread) {
-      ++result.low_spread_voxels;
-      continue;
-    }
-    if (!found[n].point) {
-      ++result.voxels_without_point;
-      continue;
-    }
-    const Candidate& cand = *found[n].point;
-    pts.position.push_back(cand.x);
-    pts.radius.push_back(cand.r);
-    pts.object_angle.push_back(cand.theta);
-    pts.spoke_a.push_back(cand.ua);
-    pts.spoke_b.push_back(cand.ub);
-    pts.voxel.push_back(voxels[n]);
   }
   result.times.retract_s = seconds_since(t0);
   return result;
