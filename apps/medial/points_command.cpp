@@ -17,6 +17,7 @@
 #include "medial/output/atomic_file.h"
 #include "medial/output/write_points_ply.h"
 #include "medial/sample/medial_points.h"
+#include "medial/sample/retract.h"
 
 namespace medial::cli {
 
@@ -135,6 +136,7 @@ int run_points(const PointsArgs& args) {
           {"corner_spread_rel_angle", d.corner_spread_rel_angle},
           {"prune_non_salient", d.prune_non_salient},
           {"foot_point_tolerance", result.foot_tolerance},
+          {"retract_slack", retract_slack(query)},
           {"threads", threads},
           {"encoding", args.ascii ? "ascii" : "binary_little_endian"},
           {"output", args.output_path}}},
@@ -157,7 +159,8 @@ int run_points(const PointsArgs& args) {
             {"same_gradient", rej.same_gradient},
             {"too_close_to_boundary", rej.too_close_to_boundary},
             {"outside_voxel", rej.outside_voxel},
-            {"not_salient", rej.not_salient}}}}},
+            {"not_salient", rej.not_salient},
+            {"below_precision", rej.below_precision}}}}},
         {"times_s",
          {{"read", loaded.read_s},
           {"prepare", loaded.prepare_s},
@@ -226,7 +229,7 @@ Command add_points_command(CLI::App& parent) {
                   "Subdivide coarse voxels whose inward flux exceeds this")
       ->default_val(defaults.detect.coarse_flux_threshold);
   app->add_option("--flux-threshold", args->options.detect.final_flux_threshold,
-                  "Retract in finest voxels whose inward flux exceeds this (0: every interior voxel)")
+                  "Finest voxels where the corner test does not apply: sample when the inward flux exceeds this (0: all)")
       ->default_val(defaults.detect.final_flux_threshold);
   app->add_option("--corner-spread-rel-angle", args->options.detect.corner_spread_rel_angle,
                   "Finest level: sample a voxel when two corner gradients differ by more than this x 2 x "
@@ -238,7 +241,7 @@ Command add_points_command(CLI::App& parent) {
       ->default_val(defaults.detect.coarse_sphere_scale)
       ->check(CLI::Range(1.0, 2.0));
   app->add_flag("--no-prune", [args](int64_t) { args->options.detect.prune_non_salient = false; },
-                "Search balls that provably hold no salient point too (slower, same output)");
+                "Also search balls that provably hold no salient point (slower; for measuring the prune)");
   app->add_option("--threads", args->threads, "Worker threads (0: all cores); the output does not depend on it")
       ->default_val(0)
       ->check(CLI::Range(0, 1024));

@@ -28,8 +28,9 @@ constexpr size_t kBatch = 1 << 14;
 }  // namespace
 
 void DetectOptions::validate() const {
-  if (start_level < 1 || start_level > 13) {
-    throw InvalidInputError("detect.start_level must be in [1, 13], got " + std::to_string(start_level));
+  // 2^(3 k) voxels are examined at the start level: 8 keeps that at 16 M.
+  if (start_level < 1 || start_level > 8) {
+    throw InvalidInputError("detect.start_level must be in [1, 8], got " + std::to_string(start_level));
   }
   if (samples_per_sphere < 2 || samples_per_sphere > 4096 || samples_per_sphere % 2 != 0) {
     throw InvalidInputError("detect.samples_per_sphere must be even and in [2, 4096], got " +

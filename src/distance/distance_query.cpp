@@ -148,7 +148,7 @@ bool range_callback(RTCPointQueryFunctionArguments* args) {
   const TrianglePoint tp =
       closest_point_on_triangle(search->c, impl.corner(t, 0), impl.corner(t, 1), impl.corner(t, 2));
   const double d2 = squared_norm(tp.point - search->c);
-  if (d2 > search->radius2) return false;
+  if (d2 > search->radius2) return false;  // radius2 includes the rounding margin
   search->out->emplace_back(std::sqrt(d2), t);
   if (search->out->size() > search->max_count) {
     search->overflow = true;
@@ -181,18 +181,12 @@ bool emptiness_callback(RTCPointQueryFunctionArguments* args) {
 // Ray parity: every hit is recorded and rejected so that traversal goes on.
 struct ParityContext {
   RTCIntersectContext context;  // first member: Embree hands us a pointer to it
-  float t[256];
-  int count;
-  bool overflow;
+  std::vector<float>* t;        // every hit distance
 };
 
 void parity_filter(const RTCFilterFunctionNArguments* args) {
   auto* ctx = reinterpret_cast<ParityContext*>(args->context);
-  if (ctx->count < 256) {
-    ctx->t[ctx->count++] = RTCRayN_tfar(args->ray, args->N, 0);
-  } else {
-    ctx->overflow = true;
-  }
+  ctx->t->push_back(RTCRayN_tfar(args->ray, args->N, 0));
   args->valid[0] = 0;
 }
 
@@ -245,11 +239,12 @@ bool DistanceQuery::Impl::parity_inside(const Vec3& p) const {
                                       normalized(Vec3{-0.6211, 0.7394, -0.2593}),
                                       normalized(Vec3{0.1487, -0.8369, -0.5268})};
   int votes = 0;
+  std::vector<float> hits;
   for (const Vec3& d : kDirections) {
     ParityContext ctx;
     rtcInitIntersectContext(&ctx.context);
-    ctx.count = 0;
-    ctx.overflow = false;
+    hits.clear();
+    ctx.t = &hits;
     RTCRayHit rh{};
     rh.ray.org_x = static_cast<float>(p.x);
     rh.ray.org_y = static_cast<float>(p.y);
@@ -265,11 +260,11 @@ bool DistanceQuery::Impl::parity_inside(const Vec3& p) const {
     rtcIntersect1(scene, &ctx.context, &rh);
     // A ray through a shared edge or vertex reports each incident triangle: count hits
     // at (almost) the same distance once.
-    std::sort(ctx.t, ctx.t + ctx.count);
+    std::sort(hits.begin(), hits.end());
     int crossings = 0;
     const float merge = 1e-6f * static_cast<float>(box.diagonal());
-    for (int i = 0; i < ctx.count; ++i) {
-      if (i == 0 || ctx.t[i] - ctx.t[i - 1] > merge) ++crossings;
+    for (size_t i = 0; i < hits.size(); ++i) {
+      if (i == 0 || hits[i] - hits[i - 1] > merge) ++crossings;
     }
     if (crossings % 2 == 1) ++votes;
   }
@@ -337,6 +332,9 @@ DistanceQuery::DistanceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<
   if (!m.device) throw NumericalError("Embree: could not create a device");
   m.scene = rtcNewScene(m.device);
   rtcSetSceneBuildQuality(m.scene, RTC_BUILD_QUALITY_HIGH);
+  // Watertight ray traversal: a parity ray through a shared edge must not slip between
+  // its two triangles.
+  rtcSetSceneFlags(m.scene, RTC_SCENE_FLAG_ROBUST);
   RTCGeometry geom = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
   auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
       geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), m.mesh.vertices.size()));
@@ -452,7 +450,10 @@ bool DistanceQuery::candidates(const Vec3& c, double radius, size_t max_count, C
   out.triangles.clear();
   out.distances.clear();
   std::vector<std::pair<double, int32_t>> found;
-  RangeSearch search{&m, c, radius * radius, max_count, &found, false};
+  // Padded so that points a few ulps outside the ball still find their triangle.
+  const double padded = radius + m.cull_margin;
+  // With spatial splits Embree may report a triangle twice: count distinct ones.
+  RangeSearch search{&m, c, padded * padded, 2 * max_count + 8, &found, false};
   RTCPointQuery query{};
   query.x = static_cast<float>(c.x);
   query.y = static_cast<float>(c.y);
@@ -464,6 +465,8 @@ bool DistanceQuery::candidates(const Vec3& c, double radius, size_t max_count, C
   rtcPointQuery(m.scene, &query, &context, range_callback, &search);
   if (search.overflow) return false;
   std::sort(found.begin(), found.end());
+  found.erase(std::unique(found.begin(), found.end()), found.end());
+  if (found.size() > max_count) return false;
   out.triangles.reserve(found.size());
   out.distances.reserve(found.size());
   for (const auto& [d, t] : found) {

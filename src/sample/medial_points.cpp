@@ -45,6 +45,7 @@ struct Resolved {
   double epsilon;
   double min_radius;
   double foot_tolerance;
+  double slack;
 };
 
 struct VoxelCounts {
@@ -59,8 +60,8 @@ struct VoxelOutcome {
 };
 
 // The cube's 8 corners lie on its circumscribed sphere: they come first among the sphere
-// samples. The corner spread test needs their closest points anyway, and a sheet that
-// separates two corners is crossed by the rays leaving them, often inside the voxel.
+// samples, because a sheet that separates two corners (what the corner spread test looks
+// for) is crossed by the rays leaving them, often inside the voxel.
 constexpr size_t kCorners = 8;
 
 std::vector<Vec3> sample_directions(const std::vector<Vec3>& flux_directions) {
@@ -113,7 +114,9 @@ class CornerGradients {
     Vec3 g[8];
     int n = 0;
     for (int corner = 0; corner < 8; ++corner) {
-      const size_t at = static_cast<size_t>(std::lower_bound(keys_.begin(), keys_.end(), key(v, corner)) - keys_.begin());
+      const auto it = std::lower_bound(keys_.begin(), keys_.end(), key(v, corner));
+      if (it == keys_.end() || *it != key(v, corner)) throw NumericalError("corner gradient missing (a bug)");
+      const auto at = static_cast<size_t>(it - keys_.begin());
       if (valid_[at]) g[n++] = gradient_[at];
     }
     const double max_cos = std::cos(min_angle);
@@ -166,7 +169,7 @@ VoxelOutcome sample_voxel(const DistanceQuery& query, const VoxelGrid& grid, con
       hint = feet[known].triangle;
     }
   };
-  if (!spread_applies && !crossing) {
+  if (!spread_applies && !crossing && options.detect.final_flux_threshold > 0.0) {
     // Spec 2.4.3: the finest level's flux test, on the samples RETRACT starts from.
     compute_until(m);
     const std::vector<Vec3> flux_dirs(directions.begin() + kCorners, directions.end());
@@ -202,11 +205,13 @@ VoxelOutcome sample_voxel(const DistanceQuery& query, const VoxelGrid& grid, con
       ++rej.far_end_outside;
       continue;
     }
-    if (distance(cp.point, cq.point) <= resolved.foot_tolerance) {
+    // The lemma's grad D(p) != grad D(q), by the same test RETRACT bisects with.
+    if (!past_medial_surface(cq, q, cp, resolved.slack)) {
       ++rej.same_gradient;
       continue;
     }
-    const RetractResult rr = retract(query, p, cp, q, cq, resolved.epsilon, resolved.foot_tolerance, list);
+    const RetractResult rr =
+        retract(query, p, cp, q, cq, resolved.epsilon, resolved.foot_tolerance, resolved.slack, list);
     ++counts.retractions;
     if (!rr.far_end_inside) {
       ++rej.far_end_outside;
@@ -225,18 +230,28 @@ VoxelOutcome sample_voxel(const DistanceQuery& query, const VoxelGrid& grid, con
     cand.x = rr.point;
     cand.r = r;
     cand.ua = rr.near_foot.point - rr.point;
-    // Spec 3.3: base the second spoke at x with length r; B(q) is within epsilon.
-    const Vec3 to_far = rr.far_foot.point - rr.point;
-    const double far_len = norm(to_far);
+    // The second spoke is the paper's grad D(q) direction, -(B(q) - q)/|B(q) - q| reversed,
+    // given length r and based at x (spec 3.3; q is within epsilon past the sheet). Both
+    // spokes are then true spokes of points of the ball, so the prune's bound on theta
+    // (SalienceBounds) covers the theta computed here.
+    const Vec3 far_spoke = rr.far_foot.point - rr.far_point;
+    const double far_len = norm(far_spoke);
     if (!(far_len > 0.0)) {
       ++rej.too_close_to_boundary;
       continue;
     }
-    cand.ub = to_far * (r / far_len);
-    const double cosine = std::clamp(dot(cand.ua, cand.ub) / (r * r), -1.0, 1.0);
-    cand.theta = 0.5 * std::acos(cosine);
+    cand.ub = far_spoke * (r / far_len);
+    // atan2 of |sin| and cos keeps full precision near theta = 0 and pi/2.
+    cand.theta = 0.5 * std::atan2(norm(cross(cand.ua, cand.ub)), dot(cand.ua, cand.ub));
     if (!(cand.theta >= options.min_object_angle || r >= resolved.min_radius)) {
       ++rej.not_salient;
+      continue;
+    }
+    // RETRACT's test flips slack / (2 sin^2 theta) past the sheet: keep that well inside
+    // epsilon, or the point is not certified (only near-flat sheets, accepted by radius).
+    const double sin_theta = std::sin(cand.theta);
+    if (!(resolved.slack < 0.02 * resolved.epsilon * sin_theta * sin_theta)) {
+      ++rej.below_precision;
       continue;
     }
     if (options.choice == PointChoice::FirstAccepted) {
@@ -291,7 +306,7 @@ MedialPointsResult find_medial_points(const DistanceQuery& query, const MedialPo
     throw InvalidInputError("epsilon (" + std::to_string(result.epsilon) +
                             ") must not exceed the voxel size (" + std::to_string(grid.voxel_size) + ")");
   }
-  const Resolved resolved{result.epsilon, result.min_radius, result.foot_tolerance};
+  const Resolved resolved{result.epsilon, result.min_radius, result.foot_tolerance, retract_slack(query)};
 
   auto t0 = std::chrono::steady_clock::now();
   const SalienceBounds salience{options.min_object_angle, result.min_radius};
@@ -361,6 +376,7 @@ MedialPointsResult find_medial_points(const DistanceQuery& query, const MedialPo
     r.too_close_to_boundary += c.rejected.too_close_to_boundary;
     r.outside_voxel += c.rejected.outside_voxel;
     r.not_salient += c.rejected.not_salient;
+    r.below_precision += c.rejected.below_precision;
     result.retractions += c.retractions;
   }
   result.times.retract_s = seconds_since(t0);

@@ -6,27 +6,38 @@
 // call an edge's two incident faces "different".
 #include "medial/sample/retract.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace medial {
 
 double foot_point_tolerance(const DistanceQuery& query) { return 1e-7 * query.bbox().diagonal(); }
 
+double retract_slack(const DistanceQuery& query) {
+  const BoundingBox& box = query.bbox();
+  double max_abs = 0.0;
+  for (int axis = 0; axis < 3; ++axis) max_abs = std::max({max_abs, std::abs(box.min[axis]), std::abs(box.max[axis])});
+  return 1e-12 * (box.diagonal() + max_abs);
+}
+
+bool past_medial_surface(const ClosestPoint& q_foot, const Vec3& q, const ClosestPoint& p_foot, double slack) {
+  return !q_foot.inside || q_foot.distance < distance(q, p_foot.point) - slack;
+}
+
 RetractResult retract(const DistanceQuery& query, const Vec3& p, const ClosestPoint& p_foot,
                       const Vec3& q, const ClosestPoint& q_foot, double tolerance,
-                      double foot_tolerance, const CandidateSet* candidates) {
+                      double foot_tolerance, double slack, const CandidateSet* candidates) {
   RetractResult r;
   Vec3 before = p;
   Vec3 after = q;
   bool moved_after = false;
   const double tolerance2 = tolerance * tolerance;
   // A midpoint whose foot point is still B(p) is exactly |mid - B(p)| from the mesh, so
-  // "some triangle is closer than that, by more than rounding" means grad D(mid) !=
-  // grad D(p). This early-exit emptiness test replaces a full closest-point query (3-4x
-  // cheaper, distance-queries.md). A midpoint outside the solid is caught too: the ray
-  // left through a triangle that is closer than B(p). 200 halvings take any double
-  // interval below any positive tolerance; the bound only guards against NaN.
-  // Rounding noise only: distances to the triangles sharing one foot point agree to a few
-  // ulps, and 1e-12 * diagonal is far above that (foot_tolerance is 1e-7 * diagonal).
-  const double slack = 1e-5 * foot_tolerance;
+  // "some triangle is closer than that, by more than rounding (slack)" means
+  // grad D(mid) != grad D(p). This early-exit emptiness test replaces a full closest-point
+  // query (3-4x cheaper, docs/decisions/distance-backend.md). A midpoint outside the solid
+  // is caught too: the ray left through a triangle that is closer than B(p). 200 halvings
+  // take any double interval below any positive tolerance; the bound only guards NaN.
   while (squared_norm(after - before) > tolerance2 && r.iterations < 200) {
     const Vec3 mid = (before + after) * 0.5;
     ++r.iterations;
@@ -54,6 +65,7 @@ RetractResult retract(const DistanceQuery& query, const Vec3& p, const ClosestPo
     own.distance = distance(tp.point, before);
     r.near_foot = own;
   }
+  r.far_point = after;
   r.far_foot = moved_after ? closest(after) : q_foot;
   r.far_end_inside = r.far_foot.inside;
   return r;

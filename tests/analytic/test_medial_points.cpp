@@ -63,8 +63,9 @@ TEST_P(PipelineOnSolid, RadiusIsTheDistanceToTheSurfaceAndSpokesEndOnIt) {
     const BruteForceClosest end_b = brute_force_closest(ac.mesh, pts.position[n] + pts.spoke_b[n]);
     ASSERT_LT(end_a.distance, 1e-12 * scale);
     ASSERT_LT(end_b.distance, 2.0 * ac.result.epsilon);
+    // atan2 (not acos, which loses half the digits near pi/2) of the spokes' angle.
     const double expected_angle =
-        0.5 * std::acos(std::clamp(dot(pts.spoke_a[n], pts.spoke_b[n]) / (pts.radius[n] * pts.radius[n]), -1.0, 1.0));
+        0.5 * std::atan2(norm(cross(pts.spoke_a[n], pts.spoke_b[n])), dot(pts.spoke_a[n], pts.spoke_b[n]));
     ASSERT_NEAR(pts.object_angle[n], expected_angle, 1e-12);
     // At most one point per voxel, and the point is in its voxel.
     ASSERT_TRUE(ac.result.detect.grid.contains(pts.voxel[n], pts.position[n]));

@@ -39,8 +39,8 @@ def main():
     r = b["radius"]
     assert np.allclose(np.linalg.norm(ua, axis=1), r, rtol=1e-12)
     assert np.allclose(np.linalg.norm(ub, axis=1), r, rtol=1e-12)
-    cos = np.clip(np.sum(ua * ub, axis=1) / (r * r), -1, 1)
-    assert np.allclose(0.5 * np.arccos(cos), b["object_angle"], atol=1e-9)
+    angle = np.arctan2(np.linalg.norm(np.cross(ua, ub), axis=1), np.sum(ua * ub, axis=1))
+    assert np.allclose(0.5 * angle, b["object_angle"], atol=1e-12)
     assert ((b["object_angle"] >= 0.3) | (r >= 0.25 * 1.71790904)).all(), "a point that is not salient"
     keys = b["vi"].astype(np.int64) * 2**40 + b["vj"].astype(np.int64) * 2**20 + b["vk"]
     assert len(np.unique(keys)) == len(keys), "two points in one voxel"

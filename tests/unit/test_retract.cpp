@@ -19,6 +19,7 @@ TEST(Retract, BracketsTheFirstMedialPointOfTheRay) {
   const TriangleMesh mesh = make_box(half, 4);
   const DistanceQuery query(mesh);
   const double tau = foot_point_tolerance(query);
+  const double slack = retract_slack(query);
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> ux(-0.95, 0.95), uy(-0.65, 0.65), uz(-0.35, 0.35);
   int tested = 0;
@@ -33,9 +34,9 @@ TEST(Retract, BracketsTheFirstMedialPointOfTheRay) {
     }
     const Vec3 q = p + 0.99 * t_exit * g;
     const ClosestPoint cq = query.closest_point(q);
-    if (!cq.inside || distance(cq.point, cp.point) <= tau) continue;
+    if (!cq.inside || !past_medial_surface(cq, q, cp, slack)) continue;
     for (const double eps : {1e-2, 1e-4, 1e-7}) {
-      const RetractResult r = retract(query, p, cp, q, cq, eps, tau);
+      const RetractResult r = retract(query, p, cp, q, cq, eps, tau, slack);
       ++tested;
       // On the segment, with the same foot point as p, within epsilon of the crossing.
       const double t = dot(r.point - p, g);
@@ -44,6 +45,8 @@ TEST(Retract, BracketsTheFirstMedialPointOfTheRay) {
       ASSERT_LE(box_medial_distance(half, r.point), eps + 1e-12);
       ASSERT_TRUE(certify_medial_point(mesh, r.point, eps).certified) << "eps " << eps;
       ASSERT_GE(r.iterations, 1);
+      ASSERT_LE(distance(r.point, r.far_point), eps);
+      ASSERT_GT(box_medial_distance(half, r.far_point) + box_medial_distance(half, r.point), 0.0);
     }
   }
   EXPECT_GT(tested, 3000);

@@ -25,19 +25,22 @@ struct DetectOptions {
   double coarse_flux_threshold = 0.01;
   // Finest level: hand a voxel to RETRACT when AOF- exceeds this.
   // 0.03 ~ (1/2) sin(0.3) * 0.2: a sheet of object angle 0.3 within 0.9 rho of the
-  // centre. 0 is the "safe" mode: every interior finest voxel goes to RETRACT.
+  // centre. Used where the corner spread test does not apply. 0 is the "safe" mode of
+  // the flux: no finest voxel is dropped for its flux (the prune and the spread test
+  // still apply; turn them off with prune_non_salient and corner_spread_rel_angle).
   double final_flux_threshold = 0.03;
   // Coarse levels evaluate the flux on a sphere this many times the voxel's
   // circumsphere, so that a sheet clipping a voxel's corner still carries flux
   // ((1 - d^2/rho^2) >= 0.55 at 1.5). Nested spheres keep spec 2.3's candidate
   // containment. Range [1, 2].
   double coarse_sphere_scale = 1.5;
-  // Finest level, where no salient point can have r >= min_radius: sample a voxel only
-  // when the gradients at two of its corners (or its centre) differ by more than
-  // corner_spread_rel_angle * 2 * min_object_angle. Across a sheet of object angle theta
-  // grad D turns by 2 theta, and a planar sheet through a cube always has corners on both
-  // sides, so 0.5 leaves a factor 2 for curved sheets and edge feet. 8 closest points
-  // instead of the flux's 128. 0 disables the test (the flux test then decides alone).
+  // Finest level, for voxels whose sphere is inside and where no salient point can have
+  // r >= min_radius: sample a voxel only when the gradients at two of its corners differ
+  // by more than corner_spread_rel_angle * 2 * min_object_angle. Across a sheet of object
+  // angle theta grad D turns by 2 theta, and a planar sheet through a cube always has
+  // corners on both sides, so 0.5 leaves a factor 2 for curved sheets and edge feet.
+  // Corner gradients are shared by the 8 voxels around each corner: about one closest
+  // point per voxel instead of the flux's 128. 0 disables the test (the flux decides).
   // Range [0, 1].
   double corner_spread_rel_angle = 0.5;
   // Skip balls that provably hold no salient medial point (see SalienceBounds). Turning
@@ -50,14 +53,19 @@ struct DetectOptions {
 
 // What the caller keeps, so that detection can skip balls without a salient point.
 //
-// Proof of the prune: every spoke from an interior point x to a foot point on face f
-// is along f's outward normal; to a reflex edge it lies between its two faces' normals;
-// to a vertex, within the cone of the vertex's face normals when those are all within
-// alpha < pi/2 of one direction. All those faces are within D(x) of x, so inside spec
-// 2.3's candidate list of any ball holding x. If every candidate normal lies within
-// alpha of a common axis, any two spokes are at most 2 alpha apart: theta <= alpha.
-// And r = D(x) <= D(c) + rho in the ball (c, rho). So a ball with alpha < min_object_angle
-// and D(c) + rho < min_radius holds no salient medial point.
+// Proof of the prune. Take x in the ball (c, rho) and a spoke u = B(x) - x. Every triangle
+// incident to the foot feature is at distance D(x) from x, hence (spec 2.3) in the ball's
+// candidate list. Suppose every candidate normal is within alpha < pi/2 of an axis a.
+// - Foot inside a face f: u is along f's normal, within alpha of a.
+// - Foot on an edge: u lies between its two faces' normals, a convex combination, within
+//   alpha of a (the cone of half-angle alpha < pi/2 is convex).
+// - Foot on a vertex: its one-ring is a graph over the plane normal to a with slope at
+//   most tan(alpha) in every direction, so a ball touching it at the vertex from inside
+//   has its normal, the spoke direction, within alpha of a.
+// So any two spokes of points of the ball are at most 2 alpha apart: theta <= alpha. And
+// r = D(x) <= D(c) + rho. A ball with alpha < min_object_angle and D(c) + rho < min_radius
+// therefore holds no salient point. find_medial_points() computes theta from two true
+// spokes of points of the ball (B(x) - x and B(q) - q), so the bound covers its theta.
 struct SalienceBounds {
   double min_object_angle = 0.0;  // radians; 0 disables the prune
   double min_radius = 0.0;        // model units

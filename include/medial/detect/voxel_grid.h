@@ -13,9 +13,10 @@ namespace medial {
 using VoxelIndex = std::array<int32_t, 3>;
 
 // The octree's root cube and its finest level. Level k has 2^k voxels per side, of edge
-// voxel_size * 2^(finest_level - k). The root cube starts at the bounding box's minimum
-// corner and covers it; when the requested resolution is not a power of two, the
-// finest level is the next power of two and the cube extends beyond the box.
+// voxel_size * 2^(finest_level - k). The first `resolution` finest voxels along each axis
+// cover the bounding box, which is centred in them (on its longest side exactly); when
+// `resolution` is not a power of two the finest level is the next power of two and the
+// root cube extends beyond the box on the maximum side.
 struct VoxelGrid {
   Vec3 origin;               // minimum corner of the root cube, model units
   double voxel_size = 0.0;   // h, edge of a finest voxel, model units

@@ -22,7 +22,8 @@ enum class Feature : uint8_t {
 struct ClosestPoint {
   Vec3 point;                       // B(p), the foot point, model units
   double distance = 0.0;            // D(p) = |p - B(p)|, model units
-  int32_t triangle = -1;            // a triangle attaining the distance (lowest index on ties)
+  int32_t triangle = -1;            // a triangle attaining the distance (lowest index among
+                                    // bit-equal distances: deterministic, traversal-independent)
   Feature feature = Feature::Face;  // the feature of `triangle` that holds B(p)
   // The feature's mesh vertices: for Edge the sorted pair, for Vertex {v, -1}, for Face {-1, -1}.
   std::array<int32_t, 2> feature_vertices{-1, -1};
@@ -46,8 +47,9 @@ struct CandidateSet {
 // force over all triangles). All query methods are const and thread-safe.
 //
 // Inside/outside: from the closest triangle's normal when B(p) is interior to it (exact
-// for a closed manifold mesh), otherwise by ray parity, the majority of three rays.
-// A point on the surface (D = 0) is outside.
+// for a closed manifold mesh); at edges and vertices from the angle-weighted pseudo-normal
+// when its verdict is clear (|cos| > 0.05), otherwise by ray parity, the majority of three
+// rays. A point on the surface (D = 0) is outside.
 class DistanceQuery {
  public:
   explicit DistanceQuery(const TriangleMesh& mesh);
@@ -85,7 +87,7 @@ class DistanceQuery {
 
   // The triangles whose distance to c is at most `radius`, nearest first. Spec 2.3: with
   // radius = D(c) + 2 rho they contain the closest triangle of every point of the ball
-  // (c, rho). Returns false (leaving `out` partial) once more than `max_count` match.
+  // (c, rho). Returns false (leaving `out` empty) when more than `max_count` match.
   bool candidates(const Vec3& c, double radius, size_t max_count, CandidateSet& out) const;
 
   // Ray parity, majority of three fixed directions. Exact up to float ray casting.

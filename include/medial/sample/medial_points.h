@@ -21,7 +21,7 @@ struct MedialPoints {
   std::vector<double> radius;      // r = D(x) = |spoke_a|, model units
   std::vector<double> object_angle;  // theta = (1/2) angle(spoke_a, spoke_b), radians [0, pi/2]
   std::vector<Vec3> spoke_a;       // U_a = B(x) - x, to the foot point on x's side
-  std::vector<Vec3> spoke_b;       // U_b, length r, towards the foot point past the surface
+  std::vector<Vec3> spoke_b;       // U_b, length r, along B(q) - q for q within epsilon past the sheet
   std::vector<VoxelIndex> voxel;   // the finest voxel holding x
 
   size_t size() const { return position.size(); }
@@ -59,7 +59,8 @@ struct MedialPointsOptions {
   void validate() const;
 };
 
-// Why candidate medial points were not kept (counts over all samples of all voxels).
+// Why rays did not give a kept point, counted over the rays each voxel tried before it
+// accepted one (or ran out); voxels rejected as a whole are counted in MedialPointsResult.
 struct RejectionCounts {
   int64_t sample_outside = 0;       // sphere sample p outside the solid
   int64_t no_reentry = 0;           // the ray p + gamma g leaves the sphere at once (gamma <= 0)
@@ -68,6 +69,7 @@ struct RejectionCounts {
   int64_t too_close_to_boundary = 0;  // retracted radius below 2 epsilon
   int64_t outside_voxel = 0;        // retracted point in a neighbouring voxel
   int64_t not_salient = 0;          // object angle and radius both below threshold
+  int64_t below_precision = 0;      // theta so small that RETRACT's test cannot certify epsilon
 };
 
 struct StageTimes {
