@@ -212,7 +212,8 @@ Command add_points_command(CLI::App& parent) {
       ->default_val(defaults.min_object_angle)
       ->check(CLI::Range(0.0, M_PI / 2));
   app->add_option("--min-radius", args->min_radius,
-                  "Keep points whose radius is at least this, model units [default: 0.25 x longest bbox side]")
+                  "Keep points whose radius is at least this, model units [default: " +
+                      std::to_string(defaults.min_radius_rel_bbox).substr(0, 4) + " x longest bbox side]")
       ->check(CLI::NonNegativeNumber);
   app->add_option("--choice", args->choice, "Which salient point a voxel keeps: first (in sample order) or max-angle")
       ->default_val(args->choice)

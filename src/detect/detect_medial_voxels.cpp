@@ -15,14 +15,13 @@
 
 #include "medial/detect/sphere_directions.h"
 #include "medial/distance/distance_query.h"
+#include "detail/candidate_cap.h"
 #include "medial/errors.h"
 
 namespace medial {
 
 namespace {
-// Above this many candidate triangles a sphere queries the BVH instead of a brute force
-// over its list.
-constexpr size_t kMaxCandidates = 192;
+using detail::kMaxCandidates;
 // Voxels per progress report and per parallel batch.
 constexpr size_t kBatch = 1 << 14;
 }  // namespace

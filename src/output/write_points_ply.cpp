@@ -40,6 +40,8 @@ void write_points_ply(std::ostream& out, const MedialPoints& points, PlyEncoding
   }
   for (const char* name : {"vi", "vj", "vk"}) out << "property int " << name << "\n";
   out << "end_header\n";
+  // 17 significant digits round-trip every double; the caller's precision is restored.
+  const std::streamsize old_precision = out.precision();
   if (ascii) out << std::setprecision(17);
   for (size_t n = 0; n < points.size(); ++n) {
     const Vec3& x = points.position[n];
@@ -56,6 +58,7 @@ void write_points_ply(std::ostream& out, const MedialPoints& points, PlyEncoding
       for (int32_t index : v) write_le(out, index);
     }
   }
+  out.precision(old_precision);
 }
 
 void write_points_ply(const std::string& path, const MedialPoints& points, PlyEncoding encoding) {

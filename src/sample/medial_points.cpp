@@ -20,13 +20,14 @@
 
 #include "medial/detect/sphere_directions.h"
 #include "medial/distance/distance_query.h"
+#include "detail/candidate_cap.h"
 #include "medial/errors.h"
 #include "medial/sample/retract.h"
 
 namespace medial {
 
 namespace {
-constexpr size_t kMaxCandidates = 192;
+using detail::kMaxCandidates;
 constexpr size_t kBatch = 1 << 13;
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
