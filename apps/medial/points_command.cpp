@@ -177,8 +177,10 @@ int run_points(const PointsArgs& args) {
     std::printf("%s: %zu triangles, %lld interior voxels at resolution %d (h = %.6g)\n", args.mesh_path.c_str(),
                 prepared.mesh.triangles.size(), static_cast<long long>(result.detect.interior_voxels),
                 result.detect.grid.resolution, result.voxel_size);
-    std::printf("%zu medial points (epsilon = %.3g) from %zu flagged voxels in %.2f s on %d threads, peak %.0f MiB\n",
-                result.points.size(), result.epsilon, result.detect.finest.size(), total_s, threads,
+    const int64_t sampled = static_cast<int64_t>(result.detect.finest.size()) - result.low_spread_voxels -
+                            result.low_flux_voxels;
+    std::printf("%zu medial points (epsilon = %.3g) from %lld sampled voxels in %.2f s on %d threads, peak %.0f MiB\n",
+                result.points.size(), result.epsilon, static_cast<long long>(sampled), total_s, threads,
                 static_cast<double>(peak_memory_bytes()) / (1024.0 * 1024.0));
     std::printf("wrote %s%s%s\n", args.output_path.c_str(), args.report_path.empty() ? "" : " and ",
                 args.report_path.c_str());
