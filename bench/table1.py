@@ -72,7 +72,7 @@ def main():
     rows = []
     print(f"# Table 1: medial points, median of {args.repeat} runs")
     print(f"# machine: {machine_description()}; threads: {args.threads}")
-    header = ("model", "triangles", "resolution", "interior voxels", "flagged voxels", "medial points",
+    header = ("model", "triangles", "resolution", "interior voxels", "sampled voxels", "medial points",
               "retractions", "wall s", "detect s", "retract s", "peak MiB", "threads")
     print("| " + " | ".join(header) + " |")
     print("|" + "---|" * len(header))
@@ -92,7 +92,7 @@ def main():
                 "triangles": last["mesh"]["triangles"],
                 "resolution": resolution,
                 "interior_voxels": last["octree"]["interior_voxels"],
-                "flagged_voxels": last["octree"]["flagged_finest_voxels"],
+                "sampled_voxels": last["octree"]["finest_sampled"],
                 "medial_points": last["points"]["found"],
                 "retractions": last["points"]["retractions"],
                 "wall_s": statistics.median(r["wall_s"] for r in runs),
@@ -104,7 +104,7 @@ def main():
             }
             rows.append(row)
             print(f"| {model} | {row['triangles']} | {resolution} | {row['interior_voxels']:,} | "
-                  f"{row['flagged_voxels']:,} | {row['medial_points']:,} | {row['retractions']:,} | "
+                  f"{row['sampled_voxels']:,} | {row['medial_points']:,} | {row['retractions']:,} | "
                   f"{row['wall_s']:.2f} | {row['detect_s']:.2f} | {row['retract_s']:.2f} | "
                   f"{row['peak_mib']:.0f} | {args.threads} |", flush=True)
     os.makedirs(os.path.dirname(args.json), exist_ok=True)

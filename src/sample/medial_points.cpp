@@ -1,11 +1,13 @@
 // Stage 2: certified, salient medial points, at most one per finest voxel (spec 3-4).
 //
 // Paper -> code, per flagged voxel u with sphere S = (c, rho):
-//   p_i = c + rho d_i                       the sphere samples, in sphere_directions order
+//   p_i = c + rho d_i                       the sphere samples: the cube's 8 corners, then
+//                                           sphere_directions() in its order
 //   g = grad D(p) = (p - B(p)) / D(p)       points away from the boundary
 //   q = p + gamma g, gamma = -2 (p - c).g   the ray's second intersection with S
 //   RETRACT(p, q, epsilon)                  retract(), bracketing the first cut point
-//   theta = (1/2) acos(U_a . U_b / r^2)     the object angle, r = |U_a| = D(x)
+//   U_a = B(x) - x, U_b ~ B(q) - q          the spokes, both of length r = D(x)
+//   theta = (1/2) angle(U_a, U_b)           the object angle
 #include "medial/sample/medial_points.h"
 
 #include <tbb/blocked_range.h>
@@ -18,9 +20,9 @@
 #include <optional>
 #include <string>
 
+#include "detail/candidate_cap.h"
 #include "medial/detect/sphere_directions.h"
 #include "medial/distance/distance_query.h"
-#include "detail/candidate_cap.h"
 #include "medial/errors.h"
 #include "medial/sample/retract.h"
 
