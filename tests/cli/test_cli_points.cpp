@@ -69,7 +69,9 @@ TEST_F(PointsCli, WritesTheDocumentedBinaryPlyAndReport) {
   std::istringstream lines(header);
   for (std::string line; std::getline(lines, line);) {
     if (line.rfind("property", 0) == 0) props += line + "\n";
-    if (line.rfind("element", 0) == 0) EXPECT_EQ(line, "element vertex " + std::to_string(n));
+    if (line.rfind("element", 0) == 0) {
+      EXPECT_EQ(line, "element vertex " + std::to_string(n));
+    }
   }
   EXPECT_EQ(props,
             "property double x\nproperty double y\nproperty double z\nproperty double radius\n"
