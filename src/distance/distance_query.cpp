@@ -178,6 +178,19 @@ bool emptiness_callback(RTCPointQueryFunctionArguments* args) {
   return true;
 }
 
+// Calls `callback` for every triangle whose float bounds meet the ball (p, radius).
+void point_query(RTCScene scene, const Vec3& p, double radius, RTCPointQueryFunction callback, void* search) {
+  RTCPointQuery query{};
+  query.x = static_cast<float>(p.x);
+  query.y = static_cast<float>(p.y);
+  query.z = static_cast<float>(p.z);
+  query.time = 0.0f;
+  query.radius = float_radius(radius);
+  RTCPointQueryContext context;
+  rtcInitPointQueryContext(&context);
+  rtcPointQuery(scene, &query, &context, callback, search);
+}
+
 // Ray parity: every hit is recorded and rejected so that traversal goes on.
 struct ParityContext {
   RTCIntersectContext context;  // first member: Embree hands us a pointer to it
@@ -370,15 +383,7 @@ namespace {
 ClosestPoint run_closest(const DistanceQuery::Impl& impl, const Vec3& p, double initial_radius,
                          RTCScene scene) {
   ClosestSearch search{&impl, p, std::numeric_limits<double>::infinity(), -1, {}};
-  RTCPointQuery query{};
-  query.x = static_cast<float>(p.x);
-  query.y = static_cast<float>(p.y);
-  query.z = static_cast<float>(p.z);
-  query.time = 0.0f;
-  query.radius = float_radius(initial_radius);
-  RTCPointQueryContext context;
-  rtcInitPointQueryContext(&context);
-  rtcPointQuery(scene, &query, &context, closest_callback, &search);
+  point_query(scene, p, initial_radius, closest_callback, &search);
   ClosestPoint cp;
   if (search.best_triangle < 0) return cp;
   cp.point = search.best_point.point;
@@ -454,15 +459,7 @@ bool DistanceQuery::candidates(const Vec3& c, double radius, size_t max_count, C
   const double padded = radius + m.cull_margin;
   // With spatial splits Embree may report a triangle twice: count distinct ones.
   RangeSearch search{&m, c, padded * padded, 2 * max_count + 8, &found, false};
-  RTCPointQuery query{};
-  query.x = static_cast<float>(c.x);
-  query.y = static_cast<float>(c.y);
-  query.z = static_cast<float>(c.z);
-  query.time = 0.0f;
-  query.radius = float_radius(radius + m.cull_margin);
-  RTCPointQueryContext context;
-  rtcInitPointQueryContext(&context);
-  rtcPointQuery(m.scene, &query, &context, range_callback, &search);
+  point_query(m.scene, c, radius + m.cull_margin, range_callback, &search);
   if (search.overflow) return false;
   std::sort(found.begin(), found.end());
   found.erase(std::unique(found.begin(), found.end()), found.end());
@@ -491,15 +488,7 @@ bool DistanceQuery::closer_than(const Vec3& p, double radius, const CandidateSet
     return false;
   }
   EmptinessSearch search{&m, p, radius2, false};
-  RTCPointQuery query{};
-  query.x = static_cast<float>(p.x);
-  query.y = static_cast<float>(p.y);
-  query.z = static_cast<float>(p.z);
-  query.time = 0.0f;
-  query.radius = float_radius(radius + m.cull_margin);
-  RTCPointQueryContext context;
-  rtcInitPointQueryContext(&context);
-  rtcPointQuery(m.scene, &query, &context, emptiness_callback, &search);
+  point_query(m.scene, p, radius + m.cull_margin, emptiness_callback, &search);
   return search.found;
 }
 
