@@ -165,6 +165,19 @@ TEST_F(PointsCli, BadInputNeverTouchesAnExistingOutput) {
   EXPECT_EQ(files, 3u);  // box.obj, open.obj, keep.ply
 }
 
+TEST_F(PointsCli, WritesThroughSymlinksAndToPipes) {
+  const std::string real = dir_.file("real.ply"), link = dir_.file("link.ply");
+  fs::create_symlink("real.ply", link);
+  ASSERT_EQ(cli("points " + q(mesh_) + " -o " + q(link) + " --resolution 16 -q").code, 0);
+  EXPECT_TRUE(fs::is_symlink(link));
+  EXPECT_GT(fs::file_size(real), 1000u);
+  // A pipe is written directly (there is nothing to rename over).
+  const CliRun r = cli("points " + q(mesh_) + " -o /dev/stdout --resolution 16 --ascii -q");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("ply\nformat ascii 1.0\n", 0), 0u);
+  EXPECT_TRUE(fs::is_symlink("/dev/stdout") || !fs::is_regular_file("/dev/stdout"));
+}
+
 TEST_F(PointsCli, UnwritableOutputIsAnIoError) {
   const CliRun r = cli("points " + q(mesh_) + " -o " + q(dir_.file("no/such/folder/p.ply")) + " --resolution 16");
   EXPECT_EQ(r.code, 3) << r.err;

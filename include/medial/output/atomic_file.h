@@ -7,7 +7,9 @@
 
 namespace medial {
 
-// Calls `write` on a temporary file next to `path` (same folder, so rename is atomic),
+// Calls `write` on a temporary file next to `path` (same folder, so rename is atomic; a
+// symlink is written through to the file it names; devices and pipes such as /dev/stdout
+// are written directly),
 // flushes and closes it, then renames it over `path`. When `write` throws or any
 // step fails, the temporary file is removed, `path` is untouched, and the error is
 // rethrown (as IoError for I/O failures, naming the path).
