@@ -117,6 +117,7 @@ struct Evaluation {
   bool interior_centre = false;  // finest level: the centre is inside
   ClosestPoint centre;           // B(c)
   double flux = std::numeric_limits<double>::quiet_NaN();  // NaN when not computed
+  bool corner_test = false;      // finest level: the corner spread test decides
 };
 
 Evaluation evaluate(const DistanceQuery& query, const VoxelGrid& grid, int32_t level, const Task& task,
@@ -145,6 +146,7 @@ Evaluation evaluate(const DistanceQuery& query, const VoxelGrid& grid, int32_t l
     // The corner spread test, cheaper than a candidate list, decides while sampling.
     e.verdict = Verdict::Flux;
     e.subdivide = true;
+    e.corner_test = true;
     return e;
   }
   // Spec 2.3: every point of the ball has its closest triangle within D(c) + 2 rho of c.
@@ -231,6 +233,7 @@ DetectResult detect_medial_voxels(const DistanceQuery& query, const VoxelGrid& g
           result.finest.push_back(current[n].voxel);
           result.crossing.push_back(e.verdict == Verdict::Crossing ? 1 : 0);
           result.centre_feet.push_back(e.centre);
+          result.corner_test.push_back(e.corner_test ? 1 : 0);
         } else {
           const VoxelIndex& v = current[n].voxel;
           for (int32_t child = 0; child < 8; ++child) {

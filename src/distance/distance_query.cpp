@@ -88,6 +88,11 @@ struct DistanceQuery::Impl {
     return mesh.vertices[static_cast<size_t>(mesh.triangles[static_cast<size_t>(t)][i])];
   }
 
+  // Exact closest point of triangle t to p.
+  TrianglePoint closest_on(int32_t t, const Vec3& p) const {
+    return closest_point_on_triangle(p, corner(t, 0), corner(t, 1), corner(t, 2));
+  }
+
   // Fills `feature_vertices` and `inside` of a closest point found for p.
   void finish(const Vec3& p, const TrianglePoint& tp, ClosestPoint& cp) const;
   bool parity_inside(const Vec3& p) const;
@@ -121,7 +126,7 @@ bool closest_callback(RTCPointQueryFunctionArguments* args) {
   const auto t = static_cast<int32_t>(args->primID);
   const DistanceQuery::Impl& impl = *search->impl;
   const TrianglePoint tp =
-      closest_point_on_triangle(search->p, impl.corner(t, 0), impl.corner(t, 1), impl.corner(t, 2));
+      impl.closest_on(t, search->p);
   const double d2 = squared_norm(tp.point - search->p);
   if (!improves(d2, t, search->best_d2, search->best_triangle)) return false;
   search->best_d2 = d2;
@@ -146,7 +151,7 @@ bool range_callback(RTCPointQueryFunctionArguments* args) {
   const auto t = static_cast<int32_t>(args->primID);
   const DistanceQuery::Impl& impl = *search->impl;
   const TrianglePoint tp =
-      closest_point_on_triangle(search->c, impl.corner(t, 0), impl.corner(t, 1), impl.corner(t, 2));
+      impl.closest_on(t, search->c);
   const double d2 = squared_norm(tp.point - search->c);
   if (d2 > search->radius2) return false;  // radius2 includes the rounding margin
   search->out->emplace_back(std::sqrt(d2), t);
@@ -171,7 +176,7 @@ bool emptiness_callback(RTCPointQueryFunctionArguments* args) {
   const auto t = static_cast<int32_t>(args->primID);
   const DistanceQuery::Impl& impl = *search->impl;
   const TrianglePoint tp =
-      closest_point_on_triangle(search->p, impl.corner(t, 0), impl.corner(t, 1), impl.corner(t, 2));
+      impl.closest_on(t, search->p);
   if (!(squared_norm(tp.point - search->p) < search->radius2)) return false;
   search->found = true;
   args->query->radius = 0.0f;  // ends the traversal
@@ -403,8 +408,7 @@ ClosestPoint DistanceQuery::closest_point(const Vec3& p, int32_t hint_triangle) 
   if (hint_triangle < 0 || static_cast<size_t>(hint_triangle) >= m.mesh.triangles.size()) {
     return closest_point(p);
   }
-  const TrianglePoint tp = closest_point_on_triangle(p, m.corner(hint_triangle, 0),
-                                                     m.corner(hint_triangle, 1), m.corner(hint_triangle, 2));
+  const TrianglePoint tp = m.closest_on(hint_triangle, p);
   // The hint's distance bounds D(p) from above; the callback still sees the hint
   // triangle again, so ties keep the lowest index.
   return run_closest(m, p, distance(tp.point, p) + m.cull_margin, m.scene);
@@ -422,7 +426,7 @@ ClosestPoint DistanceQuery::closest_point(const Vec3& p, const CandidateSet& can
   for (size_t k = 0; k < candidates.triangles.size(); ++k) {
     if (candidates.distances[k] - offset > best_d) break;
     const int32_t t = candidates.triangles[k];
-    const TrianglePoint tp = closest_point_on_triangle(p, m.corner(t, 0), m.corner(t, 1), m.corner(t, 2));
+    const TrianglePoint tp = m.closest_on(t, p);
     const double d2 = squared_norm(tp.point - p);
     if (improves(d2, t, best_d2, best_t)) {
       best_d2 = d2;
@@ -482,7 +486,7 @@ bool DistanceQuery::closer_than(const Vec3& p, double radius, const CandidateSet
     for (size_t k = 0; k < candidates->triangles.size(); ++k) {
       if (candidates->distances[k] - offset > radius) break;
       const int32_t t = candidates->triangles[k];
-      const TrianglePoint tp = closest_point_on_triangle(p, m.corner(t, 0), m.corner(t, 1), m.corner(t, 2));
+      const TrianglePoint tp = m.closest_on(t, p);
       if (squared_norm(tp.point - p) < radius2) return true;
     }
     return false;

@@ -319,18 +319,7 @@ MedialPointsResult find_medial_points(const DistanceQuery& query, const MedialPo
   t0 = std::chrono::steady_clock::now();
   const std::vector<Vec3> directions = sample_directions(sphere_directions(options.rays_per_voxel));
   const std::vector<VoxelIndex>& voxels = result.detect.finest;
-  // Which voxels take the corner spread test: inside the solid, where no salient point can
-  // have r >= min_radius (D(c) + rho < min_radius, decided from the centre's distance).
-  std::vector<uint8_t> spread_applies(voxels.size(), 0);
-  if (options.detect.corner_spread_rel_angle > 0.0) {
-    const double rho = grid.circumradius(grid.finest_level);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, voxels.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
-      for (size_t n = r.begin(); n != r.end(); ++n) {
-        if (result.detect.crossing[n]) continue;
-        spread_applies[n] = result.detect.centre_feet[n].distance + rho < resolved.min_radius ? 1 : 0;
-      }
-    });
-  }
+  const std::vector<uint8_t>& spread_applies = result.detect.corner_test;
   const CornerGradients corners(query, grid, voxels, spread_applies);
   tbb::enumerable_thread_specific<VoxelCounts> counts;
   MedialPoints& pts = result.points;

@@ -91,6 +91,7 @@ struct DetectResult {
   VoxelGrid grid;
   std::vector<VoxelIndex> finest;        // finest voxels to sample, centre inside, sorted (i, j, k)
   std::vector<uint8_t> crossing;         // per `finest` voxel: its sphere meets the boundary
+  std::vector<uint8_t> corner_test;      // per `finest` voxel: the corner spread test decides it
   std::vector<ClosestPoint> centre_feet;  // per `finest` voxel: B(c) of its centre
   std::vector<DetectLevelStats> levels;  // start_level .. finest_level (finest: before the flux test)
   int64_t interior_voxels = 0;           // finest voxels whose centre is inside the solid
