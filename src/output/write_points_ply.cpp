@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "medial/output/atomic_file.h"
+#include "medial/sheets/segment_sheets.h"
 
 namespace medial {
 
@@ -39,6 +40,12 @@ void write_points_ply(std::ostream& out, const MedialPoints& points, PlyEncoding
     out << "property double " << name << "\n";
   }
   for (const char* name : {"vi", "vj", "vk"}) out << "property int " << name << "\n";
+  const bool sheets = points.sheet.size() == points.size() && points.normal.size() == points.size();
+  if (sheets) {
+    for (const char* name : {"nx", "ny", "nz"}) out << "property double " << name << "\n";
+    out << "property int sheet\n";
+    for (const char* name : {"red", "green", "blue"}) out << "property uchar " << name << "\n";
+  }
   out << "end_header\n";
   // 17 significant digits round-trip every double; the caller's precision is restored.
   const std::streamsize old_precision = out.precision();
@@ -52,11 +59,25 @@ void write_points_ply(std::ostream& out, const MedialPoints& points, PlyEncoding
     const VoxelIndex& v = points.voxel[n];
     if (ascii) {
       for (double value : values) out << value << ' ';
-      out << v[0] << ' ' << v[1] << ' ' << v[2] << '\n';
+      out << v[0] << ' ' << v[1] << ' ' << v[2];
     } else {
       for (double value : values) write_le(out, value);
       for (int32_t index : v) write_le(out, index);
     }
+    if (sheets) {
+      const Vec3& N = points.normal[n];
+      const int32_t sheet = points.sheet[n];
+      const std::array<uint8_t, 3> rgb = sheet_colour(sheet);
+      if (ascii) {
+        out << ' ' << N.x << ' ' << N.y << ' ' << N.z << ' ' << sheet << ' ' << int{rgb[0]} << ' ' << int{rgb[1]}
+            << ' ' << int{rgb[2]};
+      } else {
+        for (double value : {N.x, N.y, N.z}) write_le(out, value);
+        write_le(out, sheet);
+        out.write(reinterpret_cast<const char*>(rgb.data()), 3);
+      }
+    }
+    if (ascii) out << '\n';
   }
   out.precision(old_precision);
 }

@@ -23,6 +23,10 @@ struct MedialPoints {
   std::vector<Vec3> spoke_a;       // U_a = B(x) - x, to the foot point on x's side
   std::vector<Vec3> spoke_b;       // U_b, length r, along B(q) - q for q within epsilon past the sheet
   std::vector<VoxelIndex> voxel;   // the finest voxel holding x
+  // Filled by segment_sheets() (empty before): N, unit, with spoke_a on its + side, and
+  // the sheet holding the point (-1: none, its normal is undefined).
+  std::vector<Vec3> normal;
+  std::vector<int32_t> sheet;
 
   size_t size() const { return position.size(); }
 };

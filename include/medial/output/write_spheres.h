@@ -1,0 +1,30 @@
+// Writing the medial sphere set: one ball (x, r) per kept medial point.
+#pragma once
+
+#include <cstdint>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "medial/sample/medial_points.h"
+
+namespace medial {
+
+enum class SphereFormat : uint8_t {
+  Xyzr = 0,  // "x y z r" per line, model units, after '#' comment lines
+  Ma,        // the .ma medial mesh of Q-MAT, Coverage Axis and SEG-MAT: a first line
+             // "#vertices #edges #faces", then "v x y z r" per ball (no edges or faces)
+};
+
+// .ma for a path ending in ".ma" (any case), else x y z r.
+SphereFormat sphere_format_from_path(const std::string& path);
+
+// Writes the balls of the points with mask[n] != 0 (all when mask is empty), in point order,
+// with 17 significant digits (every double round-trips).
+void write_spheres(std::ostream& out, const MedialPoints& points, const std::vector<uint8_t>& mask,
+                   SphereFormat format);
+// Through a temporary file renamed on success (write_file_atomically). Throws IoError.
+void write_spheres(const std::string& path, const MedialPoints& points, const std::vector<uint8_t>& mask,
+                   SphereFormat format);
+
+}  // namespace medial

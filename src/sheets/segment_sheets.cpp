@@ -1,0 +1,186 @@
+#include "medial/sheets/segment_sheets.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <numeric>
+#include <utility>
+
+#include "medial/errors.h"
+
+namespace medial {
+
+namespace {
+
+// Voxel (i, j, k) packed so that the order of keys is the (i, j, k) order of the points.
+uint64_t voxel_key(int64_t i, int64_t j, int64_t k) {
+  return (static_cast<uint64_t>(i) << 42) | (static_cast<uint64_t>(j) << 21) | static_cast<uint64_t>(k);
+}
+
+constexpr int64_t kMaxCoordinate = (int64_t{1} << 21) - 1;
+
+// Points by voxel: one point per voxel, found by binary search in the sorted keys.
+class VoxelLookup {
+ public:
+  explicit VoxelLookup(const MedialPoints& points) {
+    keys_.reserve(points.size());
+    order_.resize(points.size());
+    std::iota(order_.begin(), order_.end(), 0);
+    for (const VoxelIndex& v : points.voxel) keys_.push_back(voxel_key(v[0], v[1], v[2]));
+    std::sort(order_.begin(), order_.end(), [&](int32_t a, int32_t b) { return keys_[a] < keys_[b]; });
+    sorted_.resize(keys_.size());
+    for (size_t n = 0; n < order_.size(); ++n) sorted_[n] = keys_[order_[n]];
+  }
+  // Index of the point in voxel (i, j, k), or -1.
+  int32_t find(int64_t i, int64_t j, int64_t k) const {
+    if (i < 0 || j < 0 || k < 0 || i > kMaxCoordinate || j > kMaxCoordinate || k > kMaxCoordinate) return -1;
+    const uint64_t key = voxel_key(i, j, k);
+    const auto it = std::lower_bound(sorted_.begin(), sorted_.end(), key);
+    if (it == sorted_.end() || *it != key) return -1;
+    return order_[static_cast<size_t>(it - sorted_.begin())];
+  }
+
+ private:
+  std::vector<uint64_t> keys_;
+  std::vector<int32_t> order_;
+  std::vector<uint64_t> sorted_;
+};
+
+Vec3 unit(const Vec3& v) { return v * (1.0 / norm(v)); }
+
+}  // namespace
+
+void SheetOptions::validate() const {
+  if (!(max_normal_angle > 0.0 && max_normal_angle < M_PI / 2)) {
+    throw InvalidInputError("sheet max_normal_angle must be in (0, pi/2) radians");
+  }
+  if (min_sheet_points < 1) throw InvalidInputError("min_sheet_points must be at least 1");
+  if (!(min_normal_object_angle >= 0.0 && min_normal_object_angle < M_PI / 2)) {
+    throw InvalidInputError("min_normal_object_angle must be in [0, pi/2) radians");
+  }
+}
+
+SheetSummary segment_sheets(MedialPoints& points, const SheetOptions& options) {
+  options.validate();
+  const size_t n_points = points.size();
+  points.normal.assign(n_points, Vec3{0.0, 0.0, 0.0});
+  points.sheet.assign(n_points, -1);
+  SheetSummary summary;
+
+  std::vector<bool> has_normal(n_points, false);
+  for (size_t n = 0; n < n_points; ++n) {
+    const Vec3 d = unit(points.spoke_a[n]) - unit(points.spoke_b[n]);
+    const double length = norm(d);
+    if (points.object_angle[n] >= options.min_normal_object_angle && length > 0.0 && std::isfinite(length)) {
+      points.normal[n] = d * (1.0 / length);
+      has_normal[n] = true;
+    } else {
+      ++summary.unsheeted_points;
+    }
+  }
+
+  // Breadth-first search over "26-neighbours whose normals agree", orienting as it goes.
+  const VoxelLookup lookup(points);
+  const double min_cos = std::cos(options.max_normal_angle);
+  std::vector<int32_t> component(n_points, -1);
+  std::vector<std::vector<int32_t>> members;
+  std::deque<int32_t> queue;
+  for (size_t seed = 0; seed < n_points; ++seed) {
+    if (!has_normal[seed] || component[seed] >= 0) continue;
+    const auto id = static_cast<int32_t>(members.size());
+    members.emplace_back();
+    component[seed] = id;
+    queue.push_back(static_cast<int32_t>(seed));
+    while (!queue.empty()) {
+      const int32_t q = queue.front();
+      queue.pop_front();
+      members[id].push_back(q);
+      const VoxelIndex& v = points.voxel[q];
+      for (int di = -1; di <= 1; ++di) {
+        for (int dj = -1; dj <= 1; ++dj) {
+          for (int dk = -1; dk <= 1; ++dk) {
+            if (di == 0 && dj == 0 && dk == 0) continue;
+            const int32_t p = lookup.find(int64_t{v[0]} + di, int64_t{v[1]} + dj, int64_t{v[2]} + dk);
+            if (p < 0 || !has_normal[p] || component[p] >= 0) continue;
+            const double c = dot(points.normal[p], points.normal[q]);
+            if (std::abs(c) < min_cos) continue;
+            if (c < 0.0) {  // orient p like its parent q: flip N, swap the spokes
+              points.normal[p] = -points.normal[p];
+              std::swap(points.spoke_a[p], points.spoke_b[p]);
+            }
+            component[p] = id;
+            queue.push_back(p);
+          }
+        }
+      }
+    }
+  }
+
+  // Number sheets by decreasing size; components are found in first-point order, so a
+  // stable sort breaks ties by first point.
+  std::vector<int32_t> order(members.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int32_t a, int32_t b) { return members[a].size() > members[b].size(); });
+  std::vector<int32_t> sheet_of_component(members.size());
+  for (size_t s = 0; s < order.size(); ++s) {
+    sheet_of_component[order[s]] = static_cast<int32_t>(s);
+    const auto size = static_cast<int64_t>(members[order[s]].size());
+    summary.sheet_points.push_back(size);
+    if (size >= options.min_sheet_points) {
+      ++summary.sheets;
+    } else {
+      ++summary.tiny_sheets;
+      summary.tiny_sheet_points += size;
+    }
+  }
+  for (size_t n = 0; n < n_points; ++n) {
+    if (component[n] >= 0) points.sheet[n] = sheet_of_component[component[n]];
+  }
+
+  // Edges of the sheet graph that the BFS tree's orientation leaves inconsistent (each
+  // unordered pair counted once, from its lower index).
+  for (size_t q = 0; q < n_points; ++q) {
+    if (points.sheet[q] < 0) continue;
+    const VoxelIndex& v = points.voxel[q];
+    for (int di = -1; di <= 1; ++di) {
+      for (int dj = -1; dj <= 1; ++dj) {
+        for (int dk = -1; dk <= 1; ++dk) {
+          const int32_t p = lookup.find(int64_t{v[0]} + di, int64_t{v[1]} + dj, int64_t{v[2]} + dk);
+          if (p <= static_cast<int32_t>(q) || points.sheet[p] != points.sheet[q]) continue;
+          const double c = dot(points.normal[p], points.normal[q]);
+          if (c <= -min_cos) ++summary.orientation_conflicts;
+        }
+      }
+    }
+  }
+  return summary;
+}
+
+std::array<uint8_t, 3> sheet_colour(int32_t sheet) {
+  if (sheet < 0) return {128, 128, 128};
+  // Hue steps by the golden angle, so consecutive ids are far apart on the wheel; the
+  // brightness tier changes every sheet, so neighbouring hues also differ in value.
+  const double golden = 0.38196601125010515;  // 1 - 1/phi, turns
+  const double hue = std::fmod(0.1 + golden * static_cast<double>(sheet), 1.0) * 6.0;
+  const double value = (sheet % 3 == 0) ? 0.95 : (sheet % 3 == 1) ? 0.75 : 0.55;
+  const double saturation = 0.85;
+  const int sector = static_cast<int>(hue) % 6;
+  const double f = hue - std::floor(hue);
+  const double p = value * (1.0 - saturation);
+  const double q = value * (1.0 - saturation * f);
+  const double t = value * (1.0 - saturation * (1.0 - f));
+  double r = value, g = t, b = p;
+  switch (sector) {
+    case 0: r = value; g = t; b = p; break;
+    case 1: r = q; g = value; b = p; break;
+    case 2: r = p; g = value; b = t; break;
+    case 3: r = p; g = q; b = value; break;
+    case 4: r = t; g = p; b = value; break;
+    default: r = value; g = p; b = q; break;
+  }
+  auto byte = [](double c) { return static_cast<uint8_t>(std::lround(std::clamp(c, 0.0, 1.0) * 255.0)); };
+  return {byte(r), byte(g), byte(b)};
+}
+
+}  // namespace medial

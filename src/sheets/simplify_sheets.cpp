@@ -1,0 +1,221 @@
+#include "medial/sheets/simplify_sheets.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+#include <string>
+#include <tuple>
+
+#include "medial/errors.h"
+
+namespace medial {
+
+namespace {
+
+// Cells of edge g whose centres are origin + (i + 1/2, j + 1/2, k + 1/2) g, covering every
+// ball of the point set (whatever the mask, so all masks share one grid).
+struct CoverageGrid {
+  Vec3 origin;
+  double g = 0.0;
+  int64_t nx = 0, ny = 0, nz = 0;
+  int64_t cells() const { return nx * ny * nz; }
+};
+
+// Cells [i0, i1] of the row (j, k), row = k ny + j.
+struct Run {
+  int64_t row;
+  int32_t i0, i1;
+};
+
+constexpr int64_t kMaxCells = int64_t{1} << 31;
+
+CoverageGrid make_grid(const MedialPoints& points, double g) {
+  CoverageGrid grid;
+  grid.g = g;
+  if (points.size() == 0) return grid;
+  Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+  for (size_t n = 0; n < points.size(); ++n) {
+    const Vec3& c = points.position[n];
+    const double r = points.radius[n];
+    lo = {std::min(lo.x, c.x - r), std::min(lo.y, c.y - r), std::min(lo.z, c.z - r)};
+    hi = {std::max(hi.x, c.x + r), std::max(hi.y, c.y + r), std::max(hi.z, c.z + r)};
+  }
+  grid.origin = lo;
+  auto count = [g](double extent) { return static_cast<int64_t>(std::ceil(extent / g)) + 1; };
+  grid.nx = count(hi.x - lo.x);
+  grid.ny = count(hi.y - lo.y);
+  grid.nz = count(hi.z - lo.z);
+  if (grid.nx > kMaxCells / grid.ny / grid.nz) {
+    throw InvalidInputError("the coverage grid's voxel size " + std::to_string(g) + " gives more than 2^31 cells");
+  }
+  return grid;
+}
+
+// First and last cell index whose centre is strictly within w of `centre` along one axis.
+bool cell_span(double centre, double w, double origin, double g, int64_t n, int64_t& first, int64_t& last) {
+  first = std::max<int64_t>(0, static_cast<int64_t>(std::floor((centre - w - origin) / g - 0.5)) + 1);
+  last = std::min<int64_t>(n - 1, static_cast<int64_t>(std::ceil((centre + w - origin) / g - 0.5)) - 1);
+  return first <= last;
+}
+
+// The rows of one ball, appended to `runs`: the cells with |centre - x| < r.
+void ball_runs(const CoverageGrid& grid, const Vec3& x, double r, std::vector<Run>& runs) {
+  int64_t k0, k1;
+  if (!cell_span(x.z, r, grid.origin.z, grid.g, grid.nz, k0, k1)) return;
+  for (int64_t k = k0; k <= k1; ++k) {
+    const double dz = grid.origin.z + (static_cast<double>(k) + 0.5) * grid.g - x.z;
+    const double rz2 = r * r - dz * dz;
+    if (rz2 <= 0.0) continue;
+    int64_t j0, j1;
+    if (!cell_span(x.y, std::sqrt(rz2), grid.origin.y, grid.g, grid.ny, j0, j1)) continue;
+    for (int64_t j = j0; j <= j1; ++j) {
+      const double dy = grid.origin.y + (static_cast<double>(j) + 0.5) * grid.g - x.y;
+      const double ry2 = rz2 - dy * dy;
+      if (ry2 <= 0.0) continue;
+      int64_t i0, i1;
+      if (!cell_span(x.x, std::sqrt(ry2), grid.origin.x, grid.g, grid.nx, i0, i1)) continue;
+      runs.push_back({k * grid.ny + j, static_cast<int32_t>(i0), static_cast<int32_t>(i1)});
+    }
+  }
+}
+
+// The union of the balls of `members` as disjoint runs sorted by (row, i0).
+std::vector<Run> union_runs(const CoverageGrid& grid, const MedialPoints& points, const std::vector<int32_t>& members) {
+  std::vector<Run> runs;
+  for (int32_t n : members) ball_runs(grid, points.position[n], points.radius[n], runs);
+  std::sort(runs.begin(), runs.end(),
+            [](const Run& a, const Run& b) { return std::tie(a.row, a.i0) < std::tie(b.row, b.i0); });
+  std::vector<Run> merged;
+  for (const Run& run : runs) {
+    if (!merged.empty() && merged.back().row == run.row && run.i0 <= merged.back().i1 + 1) {
+      merged.back().i1 = std::max(merged.back().i1, run.i1);
+    } else {
+      merged.push_back(run);
+    }
+  }
+  return merged;
+}
+
+template <typename Visit>
+void for_each_cell(const CoverageGrid& grid, const std::vector<Run>& runs, Visit&& visit) {
+  for (const Run& run : runs) {
+    const int64_t base = run.row * grid.nx;
+    for (int64_t i = run.i0; i <= run.i1; ++i) visit(base + i);
+  }
+}
+
+}  // namespace
+
+void SimplifyOptions::validate() const {
+  if (!(max_volume_loss >= 0.0 && max_volume_loss <= 1.0)) {
+    throw InvalidInputError("max_volume_loss must be a fraction in [0, 1]");
+  }
+  if (!(voxel_size > 0.0 && std::isfinite(voxel_size))) {
+    throw InvalidInputError("simplification voxel_size must be positive (model units)");
+  }
+}
+
+int64_t covered_cells(const MedialPoints& points, const std::vector<uint8_t>& mask, double voxel_size) {
+  const CoverageGrid grid = make_grid(points, voxel_size);
+  std::vector<int32_t> members;
+  for (size_t n = 0; n < points.size(); ++n) {
+    if (mask.empty() || mask[n]) members.push_back(static_cast<int32_t>(n));
+  }
+  int64_t cells = 0;
+  for_each_cell(grid, union_runs(grid, points, members), [&](int64_t) { ++cells; });
+  return cells;
+}
+
+SimplifyResult simplify_sheets(const MedialPoints& points, const SimplifyOptions& options) {
+  options.validate();
+  if (points.sheet.size() != points.size()) {
+    throw InvalidInputError("simplify_sheets needs points segmented into sheets (segment_sheets)");
+  }
+  const size_t n_points = points.size();
+  SimplifyResult result;
+  result.keep.assign(n_points, 1);
+  result.points_before = result.points_after = static_cast<int64_t>(n_points);
+  result.cell_volume = options.voxel_size * options.voxel_size * options.voxel_size;
+
+  // Parts: sheets 0 .. S-1, then each sheetless point on its own.
+  int32_t n_sheets = 0;
+  for (int32_t s : points.sheet) n_sheets = std::max(n_sheets, s + 1);
+  std::vector<std::vector<int32_t>> parts(n_sheets);
+  for (size_t n = 0; n < n_points; ++n) {
+    const int32_t s = points.sheet[n];
+    if (s >= 0) {
+      parts[s].push_back(static_cast<int32_t>(n));
+    } else {
+      parts.push_back({static_cast<int32_t>(n)});
+    }
+  }
+  for (int32_t s = 0; s < n_sheets; ++s) result.sheets_before += parts[s].empty() ? 0 : 1;
+  result.sheets_after = result.sheets_before;
+  const auto n_parts = static_cast<int32_t>(parts.size());
+
+  const CoverageGrid grid = make_grid(points, options.voxel_size);
+  std::vector<std::vector<Run>> runs(parts.size());
+  tbb::parallel_for(int32_t{0}, n_parts, [&](int32_t p) { runs[p] = union_runs(grid, points, parts[p]); });
+
+  // cov(v) and the sum of the covering parts' ids (mod 2^32): when cov = 1 the sum is the
+  // one part left, so nothing else needs storing per cell.
+  std::vector<uint32_t> cov(static_cast<size_t>(grid.cells()), 0);
+  std::vector<uint32_t> id_sum(static_cast<size_t>(grid.cells()), 0);
+  for (int32_t p = 0; p < n_parts; ++p) {
+    for_each_cell(grid, runs[p], [&](int64_t v) {
+      ++cov[v];
+      id_sum[v] += static_cast<uint32_t>(p);
+    });
+  }
+  for (uint32_t c : cov) result.union_cells += c > 0 ? 1 : 0;
+
+  std::vector<int64_t> unique(parts.size(), 0);
+  tbb::parallel_for(int32_t{0}, n_parts, [&](int32_t p) {
+    int64_t count = 0;
+    for_each_cell(grid, runs[p], [&](int64_t v) { count += cov[v] == 1 ? 1 : 0; });
+    unique[p] = count;
+  });
+
+  // Min-heap on (V_u, points, -id); stale entries are skipped when popped.
+  using Entry = std::tuple<int64_t, int64_t, int32_t>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> heap;
+  auto push = [&](int32_t p) { heap.emplace(unique[p], static_cast<int64_t>(parts[p].size()), -p); };
+  for (int32_t p = 0; p < n_parts; ++p) push(p);
+  std::vector<uint8_t> removed(parts.size(), 0);
+  const auto budget = static_cast<int64_t>(std::floor(options.max_volume_loss * static_cast<double>(result.union_cells)));
+  std::vector<int32_t> raised;
+  while (!heap.empty()) {
+    const auto [vu, size, negative_id] = heap.top();
+    const int32_t p = -negative_id;
+    heap.pop();
+    if (removed[p] || vu != unique[p]) continue;
+    if (result.lost_cells + vu > budget) break;  // every other part would lose at least vu
+    removed[p] = 1;
+    result.lost_cells += vu;
+    raised.clear();
+    for_each_cell(grid, runs[p], [&](int64_t v) {
+      --cov[v];
+      id_sum[v] -= static_cast<uint32_t>(p);
+      if (cov[v] == 1) {
+        const auto alone = static_cast<int32_t>(id_sum[v]);
+        ++unique[alone];
+        raised.push_back(alone);
+      }
+    });
+    std::sort(raised.begin(), raised.end());
+    raised.erase(std::unique(raised.begin(), raised.end()), raised.end());
+    for (int32_t q : raised) push(q);
+    for (int32_t n : parts[p]) result.keep[n] = 0;
+    result.points_after -= static_cast<int64_t>(parts[p].size());
+    if (p < n_sheets) --result.sheets_after;
+    result.removed_sheets.push_back(p < n_sheets ? p : -1);
+  }
+  result.volume_loss = result.union_cells > 0
+                           ? static_cast<double>(result.lost_cells) / static_cast<double>(result.union_cells)
+                           : 0.0;
+  return result;
+}
+
+}  // namespace medial
