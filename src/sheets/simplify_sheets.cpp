@@ -218,4 +218,23 @@ SimplifyResult simplify_sheets(const MedialPoints& points, const SimplifyOptions
   return result;
 }
 
+MedialPoints kept_points(const MedialPoints& points, const std::vector<uint8_t>& keep) {
+  MedialPoints out;
+  auto filter = [&](const auto& from, auto& to) {
+    if (from.size() != points.size()) return;  // an array not filled yet stays empty
+    for (size_t n = 0; n < points.size(); ++n) {
+      if (keep[n]) to.push_back(from[n]);
+    }
+  };
+  filter(points.position, out.position);
+  filter(points.radius, out.radius);
+  filter(points.object_angle, out.object_angle);
+  filter(points.spoke_a, out.spoke_a);
+  filter(points.spoke_b, out.spoke_b);
+  filter(points.voxel, out.voxel);
+  filter(points.normal, out.normal);
+  filter(points.sheet, out.sheet);
+  return out;
+}
+
 }  // namespace medial

@@ -45,4 +45,7 @@ SimplifyResult simplify_sheets(const MedialPoints& points, const SimplifyOptions
 // mask[n] != 0 (all balls when mask is empty); the measure simplify_sheets() budgets.
 int64_t covered_cells(const MedialPoints& points, const std::vector<uint8_t>& mask, double voxel_size);
 
+// The points with keep[n] != 0, every array of MedialPoints filtered alike, order kept.
+MedialPoints kept_points(const MedialPoints& points, const std::vector<uint8_t>& keep);
+
 }  // namespace medial
