@@ -16,6 +16,10 @@ find_package(TBB REQUIRED)
 find_package(assimp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+# Debian installs FindOpenVDB.cmake under the library's cmake folder, not CMake's.
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB /usr/lib/cmake/OpenVDB
+     /usr/local/lib/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED)
 
 include(GNUInstallDirs)
 
@@ -39,6 +43,11 @@ add_library(medial
   src/sample/medial_points.cpp
   src/output/write_points_ply.cpp
   src/output/atomic_file.cpp
+  src/output/write_mesh.cpp
+  src/output/write_spheres.cpp
+  src/sheets/segment_sheets.cpp
+  src/sheets/simplify_sheets.cpp
+  src/reconstruct/sphere_union.cpp
 )
 add_library(medial::medial ALIAS medial)
 target_compile_features(medial PUBLIC cxx_std_17)
@@ -46,7 +55,7 @@ target_include_directories(medial
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(medial PRIVATE embree TBB::tbb assimp::assimp)
+target_link_libraries(medial PRIVATE embree TBB::tbb assimp::assimp OpenVDB::openvdb)
 set_target_properties(medial PROPERTIES POSITION_INDEPENDENT_CODE ON)
 medial_set_warnings(medial)
 
@@ -54,6 +63,8 @@ add_executable(medial_cli
   apps/medial/main.cpp
   apps/medial/validate_command.cpp
   apps/medial/points_command.cpp
+  apps/medial/spheres_command.cpp
+  apps/medial/medial_pipeline.cpp
   apps/medial/cli_support.cpp
 )
 set_target_properties(medial_cli PROPERTIES OUTPUT_NAME medial)

@@ -4,6 +4,7 @@
     from medial_ply import read_points
     pts = read_points("points.ply")
     pts["x"], pts["radius"], pts["object_angle"], pts["vi"]   # one entry per medial point
+    pts["nx"], pts["sheet"], pts["red"]                       # normal, sheet (-1: none), colour
 
 Reads both the binary little-endian and the ascii encodings. Only numpy is needed.
 Run as a script to print a summary: `python3 tools/medial_ply.py points.ply`.
@@ -15,6 +16,7 @@ import numpy as np
 
 DOUBLE_FIELDS = ["x", "y", "z", "radius", "object_angle", "ua_x", "ua_y", "ua_z", "ub_x", "ub_y", "ub_z"]
 INT_FIELDS = ["vi", "vj", "vk"]
+SHEET_FIELDS = ["nx", "ny", "nz", "sheet", "red", "green", "blue"]
 PLY_TYPES = {"double": "f8", "float": "f4", "int": "i4", "uint": "u4", "uchar": "u1", "char": "i1",
              "short": "i2", "ushort": "u2"}
 
@@ -50,6 +52,10 @@ def main(argv):
         if len(pts):
             print(f"  radius       min {pts['radius'].min():.6g}  max {pts['radius'].max():.6g}")
             print(f"  object angle min {pts['object_angle'].min():.4f}  max {pts['object_angle'].max():.4f} rad")
+        if len(pts) and "sheet" in pts.dtype.names:
+            sheets, counts = np.unique(pts["sheet"][pts["sheet"] >= 0], return_counts=True)
+            print(f"  {len(sheets)} sheets, largest {counts.max() if len(counts) else 0} points, "
+                  f"{(pts['sheet'] < 0).sum()} points in no sheet")
     return 0
 
 

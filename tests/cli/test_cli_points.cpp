@@ -17,6 +17,9 @@ namespace fs = std::filesystem;
 
 std::string q(const std::string& s) { return shell_quote(s); }
 
+// One point: 11 doubles, 3 ints (voxel), 3 doubles (normal), 1 int (sheet), 3 uchars (colour).
+constexpr size_t kRecordBytes = 11 * 8 + 3 * 4 + 3 * 8 + 4 + 3;
+
 // The PLY header up to and including end_header, and the byte offset of the body.
 std::string ply_header(const std::string& bytes, size_t* body_offset) {
   const std::string marker = "end_header\n";
@@ -77,8 +80,10 @@ TEST_F(PointsCli, WritesTheDocumentedBinaryPlyAndReport) {
             "property double x\nproperty double y\nproperty double z\nproperty double radius\n"
             "property double object_angle\nproperty double ua_x\nproperty double ua_y\nproperty double ua_z\n"
             "property double ub_x\nproperty double ub_y\nproperty double ub_z\n"
-            "property int vi\nproperty int vj\nproperty int vk\n");
-  ASSERT_EQ(bytes.size(), body + static_cast<size_t>(n) * (11 * 8 + 3 * 4));
+            "property int vi\nproperty int vj\nproperty int vk\n"
+            "property double nx\nproperty double ny\nproperty double nz\nproperty int sheet\n"
+            "property uchar red\nproperty uchar green\nproperty uchar blue\n");
+  ASSERT_EQ(bytes.size(), body + static_cast<size_t>(n) * (kRecordBytes));
   // First record: a point inside the box, radius = |ua|, voxel indices in range.
   double rec[11];
   std::memcpy(rec, bytes.data() + body, sizeof rec);
@@ -118,7 +123,7 @@ TEST_F(PointsCli, AsciiHasTheSameValuesAndThreadsDoNotChangeTheBytes) {
   std::istringstream in(read_file(text));
   for (std::string line; std::getline(in, line) && line != "end_header";) {
   }
-  const size_t stride = 11 * 8 + 3 * 4;
+  const size_t stride = kRecordBytes;
   size_t records = 0;
   for (size_t off = body; off < bytes.size(); off += stride, ++records) {
     for (int k = 0; k < 11; ++k) {
@@ -132,6 +137,21 @@ TEST_F(PointsCli, AsciiHasTheSameValuesAndThreadsDoNotChangeTheBytes) {
       std::memcpy(&binary, bytes.data() + off + 88 + 4 * static_cast<size_t>(k), 4);
       in >> ascii;
       ASSERT_EQ(binary, ascii);
+    }
+    for (int k = 0; k < 3; ++k) {  // normal
+      double binary = 0, ascii = 0;
+      std::memcpy(&binary, bytes.data() + off + 100 + 8 * static_cast<size_t>(k), 8);
+      in >> ascii;
+      ASSERT_EQ(binary, ascii) << "record " << records << " normal " << k;
+    }
+    int32_t sheet = 0, ascii_sheet = -2;
+    std::memcpy(&sheet, bytes.data() + off + 124, 4);
+    in >> ascii_sheet;
+    ASSERT_EQ(sheet, ascii_sheet);
+    for (int k = 0; k < 3; ++k) {  // colour
+      int ascii = -1;
+      in >> ascii;
+      ASSERT_EQ(static_cast<int>(static_cast<uint8_t>(bytes[off + 128 + static_cast<size_t>(k)])), ascii);
     }
   }
   EXPECT_GT(records, 50u);

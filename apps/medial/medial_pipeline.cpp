@@ -1,0 +1,244 @@
+#include "medial_pipeline.h"
+
+#include <tbb/info.h>
+
+#include <cstdio>
+
+#include "medial/mesh/read_mesh.h"
+#include "medial/sample/retract.h"
+
+namespace medial::cli {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+nlohmann::json to_json(const Vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); }
+
+namespace {
+
+nlohmann::json mesh_json(const PreparedMesh& prepared, const std::string& path) {
+  const MeshReport& r = prepared.report;
+  return {{"path", path},
+          {"vertices", prepared.mesh.vertices.size()},
+          {"triangles", prepared.mesh.triangles.size()},
+          {"components", r.components},
+          {"genus", r.genus},
+          {"signed_volume", prepared.flipped ? -r.signed_volume : r.signed_volume},
+          {"flipped_inside_out", prepared.flipped},
+          {"removed_unreferenced_vertices", prepared.removed_unreferenced_vertices},
+          {"bbox_min", to_json(r.bbox.min)},
+          {"bbox_max", to_json(r.bbox.max)},
+          {"longest_side", r.bbox.longest_side()},
+          {"diagonal", r.bbox.diagonal()}};
+}
+
+}  // namespace
+
+void add_medial_options(CLI::App* app, MedialArgs& args) {
+  const MedialPointsOptions defaults;
+  const SheetOptions sheet_defaults;
+  app->add_option("mesh", args.mesh_path, "Input mesh (OBJ, OFF, PLY, STL, ...)")->required();
+  auto* resolution = app->add_option("--resolution", args.options.resolution,
+                                     "Finest voxels along the longest bounding-box side")
+                         ->default_val(defaults.resolution)
+                         ->check(CLI::Range(4, 8192));
+  app->add_option("--voxel-size", args.voxel_size, "Finest voxel edge h, model units (instead of --resolution)")
+      ->excludes(resolution)
+      ->check(CLI::PositiveNumber);
+  app->add_option("--epsilon", args.epsilon,
+                  "Certified distance to the medial surface, model units [default: epsilon-rel-voxel x h]")
+      ->check(CLI::PositiveNumber);
+  app->add_option("--epsilon-rel-voxel", args.options.epsilon_rel_voxel, "Default epsilon as a fraction of h")
+      ->default_val(defaults.epsilon_rel_voxel)
+      ->check(CLI::Range(1e-9, 1.0));
+  app->add_option("--min-object-angle", args.options.min_object_angle,
+                  "Keep points whose object angle is at least this, radians (OR --min-radius)")
+      ->default_val(defaults.min_object_angle)
+      ->check(CLI::Range(0.0, M_PI / 2));
+  app->add_option("--min-radius", args.min_radius,
+                  "Keep points whose radius is at least this, model units [default: " +
+                      std::to_string(defaults.min_radius_rel_bbox).substr(0, 4) + " x longest bbox side]")
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--choice", args.choice, "Which salient point a voxel keeps: first (in sample order) or max-angle")
+      ->default_val(args.choice)
+      ->check(CLI::IsMember({"first", "max-angle"}));
+  app->add_option("--samples-per-sphere", args.options.detect.samples_per_sphere,
+                  "m, flux samples on each voxel's sphere")
+      ->default_val(defaults.detect.samples_per_sphere);
+  app->add_option("--rays-per-voxel", args.options.rays_per_voxel,
+                  "RETRACT rays per flagged finest voxel, after its 8 corners")
+      ->default_val(defaults.rays_per_voxel);
+  app->add_option("--start-level", args.options.detect.start_level, "First octree level tested (2^k voxels per side)")
+      ->default_val(defaults.detect.start_level);
+  app->add_option("--coarse-flux-threshold", args.options.detect.coarse_flux_threshold,
+                  "Subdivide coarse voxels whose inward flux exceeds this")
+      ->default_val(defaults.detect.coarse_flux_threshold);
+  app->add_option("--flux-threshold", args.options.detect.final_flux_threshold,
+                  "Finest voxels where the corner test does not apply: sample when the inward flux exceeds this (0: all)")
+      ->default_val(defaults.detect.final_flux_threshold);
+  app->add_option("--corner-spread-rel-angle", args.options.detect.corner_spread_rel_angle,
+                  "Finest level: sample a voxel when two corner gradients differ by more than this x 2 x "
+                  "min-object-angle (0: use the flux threshold)")
+      ->default_val(defaults.detect.corner_spread_rel_angle)
+      ->check(CLI::Range(0.0, 1.0));
+  app->add_option("--coarse-sphere-scale", args.options.detect.coarse_sphere_scale,
+                  "Coarse levels: flux sphere radius as a multiple of the voxel's circumsphere")
+      ->default_val(defaults.detect.coarse_sphere_scale)
+      ->check(CLI::Range(1.0, 2.0));
+  app->add_flag("--no-prune", [&args](int64_t) { args.options.detect.prune_non_salient = false; },
+                "Also search balls that provably hold no salient point (slower; for measuring the prune)");
+  app->add_option("--sheet-angle", args.sheets.max_normal_angle,
+                  "Neighbouring points join one sheet when their normals differ by at most this, radians")
+      ->default_val(sheet_defaults.max_normal_angle)
+      ->check(CLI::Range(1e-6, M_PI / 2 - 1e-6));
+  app->add_option("--min-sheet-points", args.sheets.min_sheet_points,
+                  "Sheets with fewer points are reported as tiny (kept, numbered last)")
+      ->default_val(sheet_defaults.min_sheet_points)
+      ->check(CLI::Range(1, 1 << 30));
+  app->add_option("--threads", args.threads, "Worker threads (0: all cores); the output does not depend on it")
+      ->default_val(0)
+      ->check(CLI::Range(0, 1024));
+  app->add_option("--report", args.report_path, "Write a JSON report of parameters, counts and timings");
+  app->add_flag("-q,--quiet", args.quiet, "No progress line, notes or summary");
+}
+
+std::unique_ptr<tbb::global_control> limit_threads(int threads) {
+  if (threads <= 0) return nullptr;
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                               static_cast<size_t>(threads));
+}
+
+MedialRun run_medial_pipeline(const MedialArgs& args) {
+  MedialRun run;
+  run.threads = args.threads > 0 ? args.threads : tbb::info::default_concurrency();
+  run.options = args.options;
+  run.options.voxel_size = args.voxel_size;
+  run.options.epsilon = args.epsilon;
+  run.options.min_radius = args.min_radius;
+  run.options.choice = args.choice == "max-angle" ? PointChoice::LargestObjectAngle : PointChoice::FirstAccepted;
+  run.options.validate();  // before the (possibly long) read
+  args.sheets.validate();
+
+  run.loaded = load_mesh(args.mesh_path, args.quiet);
+  auto t0 = std::chrono::steady_clock::now();
+  run.query = std::make_unique<DistanceQuery>(run.loaded.prepared.mesh);
+  run.bvh_s = seconds_since(t0);
+
+  {
+    ProgressLine progress_line(args.quiet);
+    run.result = find_medial_points(*run.query, run.options, [&](const std::string& stage, int64_t done, int64_t total) {
+      progress_line.update(stage, done, total);
+    });
+  }
+  run.result.times.distance_query_s = run.bvh_s;
+
+  t0 = std::chrono::steady_clock::now();
+  run.sheets = segment_sheets(run.result.points, args.sheets);
+  run.sheets_s = seconds_since(t0);
+  return run;
+}
+
+nlohmann::json medial_report(const MedialRun& run, const MedialArgs& args, const std::string& command) {
+  const MedialPointsResult& result = run.result;
+  const MedialPointsOptions& options = run.options;
+  nlohmann::json levels = nlohmann::json::array();
+  for (const DetectLevelStats& s : result.detect.levels) {
+    levels.push_back({{"level", s.level},
+                      {"voxels_per_side", int64_t{1} << s.level},
+                      {"voxel_size", result.detect.grid.edge(s.level)},
+                      {"examined", s.examined},
+                      {"outside", s.outside},
+                      {"crossing_boundary", s.crossing},
+                      {"flux_tested", s.flux_tested},
+                      {"pruned_not_salient", s.pruned},
+                      {"count_only", s.count_only},
+                      {"flagged", s.flagged}});
+  }
+  const RejectionCounts& rej = result.rejected;
+  const DetectOptions& d = options.detect;
+  const LoadedMesh& loaded = run.loaded;
+  return {{"medial_version", MEDIAL_VERSION},
+          {"command", command},
+          {"mesh", mesh_json(loaded.prepared, args.mesh_path)},
+          {"input",
+           {{"format", loaded.format},
+            {"welded_vertices", loaded.welded_vertices},
+            {"skipped_primitives", loaded.skipped_primitives}}},
+          {"parameters",
+           {{"resolution", result.detect.grid.resolution},
+            {"voxel_size", result.voxel_size},
+            {"finest_level", result.detect.grid.finest_level},
+            {"grid_origin", to_json(result.detect.grid.origin)},
+            {"epsilon", result.epsilon},
+            {"epsilon_rel_voxel", result.epsilon / result.voxel_size},
+            {"min_object_angle", options.min_object_angle},
+            {"min_radius", result.min_radius},
+            {"choice", args.choice},
+            {"samples_per_sphere", d.samples_per_sphere},
+            {"rays_per_voxel", options.rays_per_voxel},
+            {"start_level", d.start_level},
+            {"coarse_flux_threshold", d.coarse_flux_threshold},
+            {"final_flux_threshold", d.final_flux_threshold},
+            {"coarse_sphere_scale", d.coarse_sphere_scale},
+            {"corner_spread_rel_angle", d.corner_spread_rel_angle},
+            {"prune_non_salient", d.prune_non_salient},
+            {"foot_point_tolerance", result.foot_tolerance},
+            {"retract_slack", retract_slack(*run.query)},
+            {"sheet_angle", args.sheets.max_normal_angle},
+            {"min_sheet_points", args.sheets.min_sheet_points},
+            {"min_normal_object_angle", args.sheets.min_normal_object_angle},
+            {"threads", run.threads}}},
+          {"octree",
+           {{"levels", levels},
+            {"interior_voxels", result.detect.interior_voxels},
+            {"finest_voxels_searched", result.detect.finest.size()},
+            {"finest_low_corner_spread", result.low_spread_voxels},
+            {"finest_low_flux", result.low_flux_voxels},
+            {"finest_sampled", static_cast<int64_t>(result.detect.finest.size()) - result.low_spread_voxels -
+                                   result.low_flux_voxels}}},
+          {"points",
+           {{"found", result.points.size()},
+            {"voxels_without_point", result.voxels_without_point},
+            {"retractions", result.retractions},
+            {"rejected",
+             {{"sample_outside", rej.sample_outside},
+              {"no_reentry", rej.no_reentry},
+              {"far_end_outside", rej.far_end_outside},
+              {"same_gradient", rej.same_gradient},
+              {"too_close_to_boundary", rej.too_close_to_boundary},
+              {"outside_voxel", rej.outside_voxel},
+              {"not_salient", rej.not_salient},
+              {"below_precision", rej.below_precision}}}}},
+          {"sheets",
+           {{"sheets", run.sheets.sheets},
+            {"tiny_sheets", run.sheets.tiny_sheets},
+            {"tiny_sheet_points", run.sheets.tiny_sheet_points},
+            {"points_without_sheet", run.sheets.unsheeted_points},
+            {"orientation_conflicts", run.sheets.orientation_conflicts},
+            {"points_per_sheet", run.sheets.sheet_points}}},
+          {"times_s",
+           {{"read", loaded.read_s},
+            {"prepare", loaded.prepare_s},
+            {"bvh", run.bvh_s},
+            {"detect", result.times.detect_s},
+            {"retract", result.times.retract_s},
+            {"sheets", run.sheets_s}}},
+          {"peak_memory_bytes", peak_memory_bytes()}};
+}
+
+void print_medial_summary(const MedialRun& run, const MedialArgs& args) {
+  if (args.quiet) return;
+  const MedialPointsResult& result = run.result;
+  std::printf("%s: %zu triangles, %lld interior voxels at resolution %d (h = %.6g)\n", args.mesh_path.c_str(),
+              run.loaded.prepared.mesh.triangles.size(), static_cast<long long>(result.detect.interior_voxels),
+              result.detect.grid.resolution, result.voxel_size);
+  const int64_t sampled = static_cast<int64_t>(result.detect.finest.size()) - result.low_spread_voxels -
+                          result.low_flux_voxels;
+  std::printf("%zu medial points (epsilon = %.3g) from %lld sampled voxels, %d sheets (+%d tiny, %lld points "
+              "without a sheet)\n",
+              result.points.size(), result.epsilon, static_cast<long long>(sampled), run.sheets.sheets,
+              run.sheets.tiny_sheets, static_cast<long long>(run.sheets.unsheeted_points));
+}
+
+}  // namespace medial::cli

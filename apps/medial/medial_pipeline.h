@@ -1,0 +1,68 @@
+// The options and the run that every medial subcommand shares: read the mesh, find the
+// certified medial points (stages 1-2), segment them into sheets (stage 3).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <tbb/global_control.h>
+
+#include <chrono>
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "cli_support.h"
+#include "medial/distance/distance_query.h"
+#include "medial/sample/medial_points.h"
+#include "medial/sheets/segment_sheets.h"
+
+namespace medial::cli {
+
+struct MedialArgs {
+  std::string mesh_path;
+  std::string report_path;
+  MedialPointsOptions options;
+  SheetOptions sheets;
+  std::optional<double> voxel_size;
+  std::optional<double> epsilon;
+  std::optional<double> min_radius;
+  std::string choice = "first";
+  int threads = 0;
+  bool quiet = false;
+};
+
+// Adds MESH, the medial point and sheet options, --threads, --report and --quiet to `app`,
+// with defaults from default-constructed option structs.
+void add_medial_options(CLI::App* app, MedialArgs& args);
+
+// What the shared stages produced, with their timings.
+struct MedialRun {
+  LoadedMesh loaded;
+  std::unique_ptr<DistanceQuery> query;
+  MedialPointsOptions options;  // as resolved from the arguments
+  MedialPointsResult result;    // result.points segmented into sheets
+  SheetSummary sheets;
+  double bvh_s = 0.0;
+  double sheets_s = 0.0;
+  int threads = 0;
+};
+
+// Runs read -> DistanceQuery -> find_medial_points -> segment_sheets with a progress line.
+// The caller must hold `thread_limit` (see limit_threads) for the whole run.
+MedialRun run_medial_pipeline(const MedialArgs& args);
+
+// A TBB thread limit for --threads (nullptr for all cores).
+std::unique_ptr<tbb::global_control> limit_threads(int threads);
+
+// The report sections every subcommand writes: medial_version, command, mesh, input,
+// parameters, octree, points, sheets, times_s (read .. sheets), peak_memory_bytes.
+nlohmann::json medial_report(const MedialRun& run, const MedialArgs& args, const std::string& command);
+
+// The summary lines every subcommand prints unless quiet.
+void print_medial_summary(const MedialRun& run, const MedialArgs& args);
+
+double seconds_since(std::chrono::steady_clock::time_point t0);
+nlohmann::json to_json(const Vec3& v);
+
+}  // namespace medial::cli

@@ -1,0 +1,252 @@
+// `medial spheres MESH -o OUT`: the union of medial spheres, its boundary mesh, how well it
+// rebuilds the solid, and sheet simplification (docs/cli.md, docs/sheets-and-spheres.md).
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "cli_support.h"
+#include "medial/output/atomic_file.h"
+#include "medial/output/write_mesh.h"
+#include "medial/output/write_points_ply.h"
+#include "medial/output/write_spheres.h"
+#include "medial/reconstruct/sphere_union.h"
+#include "medial/sheets/simplify_sheets.h"
+#include "medial_pipeline.h"
+
+namespace medial::cli {
+
+namespace {
+
+struct SpheresArgs {
+  MedialArgs medial;
+  std::string output_path;
+  std::string ma_path;
+  std::string union_mesh_path;
+  std::string points_path;
+  std::optional<int32_t> union_resolution;
+  std::optional<double> union_voxel_size;
+  bool simplify = false;
+  SimplifyOptions simplify_options;
+};
+
+constexpr double kDefaultUnionVoxelRelMedial = 2.0;
+
+struct UnionStage {
+  ReconstructionQuality quality;
+  TriangleMesh mesh;
+  int64_t rasterized = 0;
+  int64_t skipped = 0;
+  double union_s = 0.0;
+  double quality_s = 0.0;
+};
+
+std::vector<Sphere> spheres_of(const MedialPoints& points, const std::vector<uint8_t>& keep) {
+  std::vector<Sphere> spheres;
+  for (size_t n = 0; n < points.size(); ++n) {
+    if (keep.empty() || keep[n]) spheres.push_back({points.position[n], points.radius[n]});
+  }
+  return spheres;
+}
+
+UnionStage union_stage(const DistanceQuery& query, const std::vector<Sphere>& spheres, double voxel_size) {
+  UnionStage stage;
+  auto t0 = std::chrono::steady_clock::now();
+  SphereUnion::Options options;
+  options.voxel_size = voxel_size;
+  const SphereUnion sphere_union(spheres, options);
+  stage.mesh = sphere_union.boundary_mesh();
+  stage.rasterized = sphere_union.rasterized();
+  stage.skipped = sphere_union.skipped();
+  stage.union_s = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  stage.quality = measure_reconstruction(query, sphere_union, stage.mesh);
+  stage.quality_s = seconds_since(t0);
+  return stage;
+}
+
+nlohmann::json quality_json(const UnionStage& s) {
+  const ReconstructionQuality& q = s.quality;
+  return {{"voxel_size", q.voxel_size},
+          {"spheres_rasterized", s.rasterized},
+          {"spheres_below_voxel_skipped", s.skipped},
+          {"union_mesh_triangles", q.union_mesh_triangles},
+          {"solid_volume", q.solid_volume},
+          {"union_volume", q.union_volume},
+          {"covered_fraction", q.covered_fraction},
+          {"outside_fraction", q.outside_fraction},
+          {"hausdorff_rel_diagonal", q.hausdorff_rel},
+          {"hausdorff_union_to_surface_rel_diagonal", q.hausdorff_union_to_surface_rel},
+          {"hausdorff_surface_to_union_rel_diagonal", q.hausdorff_surface_to_union_rel},
+          {"mean_distance_rel_diagonal", q.mean_rel},
+          {"mean_union_to_surface_rel_diagonal", q.mean_union_to_surface_rel},
+          {"mean_surface_to_union_rel_diagonal", q.mean_surface_to_union_rel},
+          {"times_s", {{"union", s.union_s}, {"quality", s.quality_s}}}};
+}
+
+void print_quality(const char* label, const UnionStage& s, int64_t spheres) {
+  const ReconstructionQuality& q = s.quality;
+  std::printf("%s: %lld spheres (%lld below a union voxel), covers %.2f %% of the solid, %.3f %% outside, "
+              "Hausdorff %.3g, mean %.3g (x diagonal)\n",
+              label, static_cast<long long>(spheres), static_cast<long long>(s.skipped), 100.0 * q.covered_fraction,
+              100.0 * q.outside_fraction, q.hausdorff_rel, q.mean_rel);
+}
+
+// Sheets (with at least min_sheet_points) and tiny sheets that simplification left.
+struct SheetCounts {
+  int32_t sheets = 0, tiny = 0;
+};
+
+SheetCounts sheets_left(const SheetSummary& summary, const SimplifyResult& simplified) {
+  SheetCounts left{summary.sheets, summary.tiny_sheets};
+  for (int32_t s : simplified.removed_sheets) {
+    if (s < 0) continue;
+    --(s < summary.sheets ? left.sheets : left.tiny);
+  }
+  return left;
+}
+
+int run_spheres(const SpheresArgs& args) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const auto thread_limit = limit_threads(args.medial.threads);
+  if (!args.union_mesh_path.empty()) mesh_format_from_path(args.union_mesh_path);  // fail before the long run
+  MedialRun run = run_medial_pipeline(args.medial);
+  const MedialPoints& points = run.result.points;
+
+  // The union's grid: twice the medial grid's voxel unless told otherwise. Rasterizing a ball
+  // costs its volume in voxels, so h itself costs 8 times as much (36 s instead of about 5 s
+  // for the 49k balls of data/spot.obj at resolution 256) for a boundary that moves by less
+  // than a voxel.
+  const double longest = run.query->bbox().longest_side();
+  const double union_voxel = args.union_voxel_size  ? *args.union_voxel_size
+                             : args.union_resolution ? longest / *args.union_resolution
+                                                     : kDefaultUnionVoxelRelMedial * run.result.voxel_size;
+
+  ProgressLine progress(args.medial.quiet);
+  const int64_t steps = args.simplify ? 3 : 1;
+  progress.update("union of spheres", 0, steps);
+  const UnionStage before = union_stage(*run.query, spheres_of(points, {}), union_voxel);
+
+  std::optional<SimplifyResult> simplified;
+  std::optional<UnionStage> after;
+  double simplify_s = 0.0;
+  if (args.simplify) {
+    progress.update("simplifying sheets", 1, steps);
+    const auto t0 = std::chrono::steady_clock::now();
+    SimplifyOptions options = args.simplify_options;
+    options.voxel_size = union_voxel;
+    simplified = simplify_sheets(points, options);
+    simplify_s = seconds_since(t0);
+    progress.update("union of spheres after simplification", 2, steps);
+    after = union_stage(*run.query, spheres_of(points, simplified->keep), union_voxel);
+  }
+  progress.finish();
+
+  // Outputs describe the final sphere set: after simplification when it ran.
+  const std::vector<uint8_t> keep = simplified ? simplified->keep : std::vector<uint8_t>{};
+  const UnionStage& final_union = after ? *after : before;
+  auto t0 = std::chrono::steady_clock::now();
+  write_spheres(args.output_path, points, keep, sphere_format_from_path(args.output_path));
+  if (!args.ma_path.empty()) write_spheres(args.ma_path, points, keep, SphereFormat::Ma);
+  if (!args.union_mesh_path.empty()) write_triangle_mesh(args.union_mesh_path, final_union.mesh);
+  if (!args.points_path.empty()) {
+    write_points_ply(args.points_path, keep.empty() ? points : kept_points(points, keep),
+                     PlyEncoding::BinaryLittleEndian);
+  }
+  const double write_s = seconds_since(t0);
+  const double total_s = seconds_since(t_start);
+  const int64_t kept = simplified ? simplified->points_after : static_cast<int64_t>(points.size());
+
+  if (!args.medial.report_path.empty()) {
+    nlohmann::json report = medial_report(run, args.medial, "spheres");
+    report["parameters"]["output"] = args.output_path;
+    report["parameters"]["ma"] = args.ma_path;
+    report["parameters"]["union_mesh"] = args.union_mesh_path;
+    report["parameters"]["points_output"] = args.points_path;
+    report["parameters"]["union_voxel_size"] = union_voxel;
+    report["parameters"]["simplify"] = args.simplify;
+    report["parameters"]["max_volume_loss"] = args.simplify_options.max_volume_loss;
+    report["spheres_written"] = kept;
+    report["reconstruction"] = quality_json(before);
+    if (simplified) {
+      const SimplifyResult& s = *simplified;
+      const SheetCounts left = sheets_left(run.sheets, s);
+      report["simplification"] = {{"sheets_before", run.sheets.sheets},
+                                  {"tiny_sheets_before", run.sheets.tiny_sheets},
+                                  {"sheets_after", left.sheets},
+                                  {"tiny_sheets_after", left.tiny},
+                                  {"points_before", s.points_before},
+                                  {"points_after", s.points_after},
+                                  {"union_cells", s.union_cells},
+                                  {"lost_cells", s.lost_cells},
+                                  {"cell_volume", s.cell_volume},
+                                  {"volume_loss", s.volume_loss},
+                                  {"removed_sheets", s.removed_sheets},
+                                  {"reconstruction_after", quality_json(*after)}};
+    }
+    report["times_s"]["union"] = before.union_s;
+    report["times_s"]["quality"] = before.quality_s;
+    if (after) {
+      report["times_s"]["simplify"] = simplify_s;
+      report["times_s"]["union_after"] = after->union_s;
+      report["times_s"]["quality_after"] = after->quality_s;
+    }
+    report["times_s"]["write"] = write_s;
+    report["times_s"]["total"] = total_s;
+    report["peak_memory_bytes"] = peak_memory_bytes();
+    write_file_atomically(args.medial.report_path, [&](std::ostream& out) { out << report.dump(2) << "\n"; });
+  }
+
+  print_medial_summary(run, args.medial);
+  if (!args.medial.quiet) {
+    print_quality("union", before, static_cast<int64_t>(points.size()));
+    if (simplified) {
+      const SheetCounts left = sheets_left(run.sheets, *simplified);
+      std::printf("simplified: %d (+%d tiny) -> %d (+%d tiny) sheets, %lld -> %lld points, volume loss %.3f %% "
+                  "(budget %.3f %%)\n",
+                  run.sheets.sheets, run.sheets.tiny_sheets, left.sheets, left.tiny,
+                  static_cast<long long>(simplified->points_before), static_cast<long long>(simplified->points_after),
+                  100.0 * simplified->volume_loss, 100.0 * args.simplify_options.max_volume_loss);
+      print_quality("union after", *after, kept);
+    }
+    std::printf("%.2f s on %d threads, peak %.0f MiB; wrote %s", total_s, run.threads,
+                static_cast<double>(peak_memory_bytes()) / (1024.0 * 1024.0), args.output_path.c_str());
+    for (const std::string* path : {&args.ma_path, &args.union_mesh_path, &args.points_path, &args.medial.report_path}) {
+      if (!path->empty()) std::printf(", %s", path->c_str());
+    }
+    std::printf("\n");
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_spheres_command(CLI::App& parent) {
+  auto args = std::make_shared<SpheresArgs>();
+  const SimplifyOptions defaults;
+  CLI::App* app = parent.add_subcommand(
+      "spheres", "The union of medial spheres: sphere set, its boundary mesh and reconstruction error");
+  add_medial_options(app, args->medial);
+  app->add_option("-o,--output", args->output_path,
+                  "Sphere set: 'x y z r' lines, or the .ma format when the name ends in .ma")
+      ->required();
+  app->add_option("--ma", args->ma_path, "Also write the sphere set as .ma (Q-MAT, Coverage Axis, SEG-MAT)");
+  app->add_option("--union-mesh", args->union_mesh_path, "Write the union's boundary as a closed mesh (.ply, .obj, .off)");
+  app->add_option("--points", args->points_path, "Write the kept medial points as PLY (as `medial points`)");
+  auto* res = app->add_option("--union-resolution", args->union_resolution,
+                              "Union level-set voxels along the longest bbox side [default: half the medial resolution]")
+                  ->check(CLI::Range(8, 4096));
+  app->add_option("--union-voxel-size", args->union_voxel_size, "Union level-set voxel edge, model units")
+      ->excludes(res)
+      ->check(CLI::PositiveNumber);
+  app->add_flag("--simplify", args->simplify,
+                "Remove the sheets that add least to the union, within --max-volume-loss");
+  app->add_option("--max-volume-loss", args->simplify_options.max_volume_loss,
+                  "Simplification budget: largest fraction of the union's volume removed sheets may take")
+      ->default_val(defaults.max_volume_loss)
+      ->check(CLI::Range(0.0, 1.0));
+  return {app, [args] { return run_spheres(*args); }};
+}
+
+}  // namespace medial::cli

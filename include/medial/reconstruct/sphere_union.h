@@ -1,0 +1,79 @@
+// The union of medial spheres as a narrow-band level set (OpenVDB), its boundary mesh, and
+// how well it reconstructs the input solid (spec 5, 9; issue 3 items 2-3).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "medial/mesh/triangle_mesh.h"
+#include "medial/vec3.h"
+
+namespace medial {
+
+class DistanceQuery;
+
+// A ball of the medial sphere set, model units.
+struct Sphere {
+  Vec3 center;
+  double radius = 0.0;
+};
+
+// Union of balls rasterized as a signed-distance level set on a grid of cubic voxels of edge
+// `voxel_size` (model units), negative inside. OpenVDB's particle rasterizer represents a
+// ball only when its radius is at least `min_radius_voxels` voxels; smaller balls are
+// skipped and counted, never silently lost.
+class SphereUnion {
+ public:
+  struct Options {
+    double voxel_size = 0.0;        // level-set voxel edge, model units (> 0)
+    double half_width_voxels = 3.0;  // narrow band on each side, voxels (>= 2)
+    double min_radius_voxels = 1.0;  // smaller balls are skipped (counted in skipped())
+  };
+  SphereUnion(const std::vector<Sphere>& spheres, const Options& options);
+  ~SphereUnion();
+  SphereUnion(SphereUnion&&) noexcept;
+  SphereUnion& operator=(SphereUnion&&) noexcept;
+
+  double voxel_size() const;
+  int64_t rasterized() const;  // balls in the level set
+  int64_t skipped() const;     // balls below min_radius_voxels
+  double volume() const;       // of the level set's interior, model units^3
+  // The zero level set as a closed triangle mesh (quads split), outward normals.
+  TriangleMesh boundary_mesh() const;
+
+  struct Impl;
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+// Reconstruction error of a sphere union against the solid bounded by `surface` (a prepared
+// closed mesh with outward normals). Volumes come from level sets of both at the union's voxel
+// size (OpenVDB CSG and level-set measure); distances from exact point-triangle distances at
+// samples of both surfaces (vertices, edge midpoints and triangle centroids; the mean is
+// area-weighted by the centroid rule).
+struct ReconstructionQuality {
+  double voxel_size = 0.0;         // of the level sets, model units
+  double solid_volume = 0.0;       // |Omega| of the solid's level set, model units^3
+  double union_volume = 0.0;       // |U|
+  double covered_fraction = 0.0;   // |U intersect Omega| / |Omega|
+  double outside_fraction = 0.0;   // |U minus Omega| / |Omega| (about 0: medial balls are inscribed)
+  // Distances between the union's boundary mesh and the input surface, / bbox diagonal of the
+  // input. Two-sided Hausdorff = max of the one-sided ones; two-sided mean = their average.
+  double hausdorff_rel = 0.0;
+  double hausdorff_union_to_surface_rel = 0.0;
+  double hausdorff_surface_to_union_rel = 0.0;
+  double mean_rel = 0.0;
+  double mean_union_to_surface_rel = 0.0;
+  double mean_surface_to_union_rel = 0.0;
+  int64_t union_mesh_triangles = 0;
+};
+
+// `surface_query` is the DistanceQuery of the input surface; `union_mesh` is
+// sphere_union.boundary_mesh() (passed in so a caller that writes it computes it once).
+ReconstructionQuality measure_reconstruction(const DistanceQuery& surface_query, const SphereUnion& sphere_union,
+                                             const TriangleMesh& union_mesh);
+
+}  // namespace medial

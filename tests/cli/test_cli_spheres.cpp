@@ -1,0 +1,140 @@
+// `medial spheres`: the sphere set in both formats, the union's boundary mesh, the
+// reconstruction and simplification report, determinism and bad input.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "medial/mesh/read_mesh.h"
+#include "medial/mesh/validate_mesh.h"
+#include "support/analytic_shapes.h"
+#include "support/mesh_files.h"
+
+namespace medial::test {
+namespace {
+
+std::string q(const std::string& s) { return shell_quote(s); }
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+CliRun cli(const std::string& args) {
+  CliRun r;
+  r.code = run_cli(args, &r.out, &r.err);
+  return r;
+}
+
+std::vector<std::array<double, 4>> read_balls(const std::string& path, bool ma) {
+  std::ifstream in(path);
+  std::vector<std::array<double, 4>> balls;
+  std::string line;
+  if (ma) std::getline(in, line);  // "#v #e #f"
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    if (ma) {
+      std::string tag;
+      fields >> tag;
+      EXPECT_EQ(tag, "v");
+    }
+    std::array<double, 4> b{};
+    fields >> b[0] >> b[1] >> b[2] >> b[3];
+    EXPECT_FALSE(fields.fail()) << line;
+    balls.push_back(b);
+  }
+  return balls;
+}
+
+class SpheresCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    mesh_ = dir_.file("box.obj");
+    write_obj(make_box({1.0, 0.7, 0.4}, 4), mesh_);
+  }
+  TempDir dir_;
+  std::string mesh_;
+};
+
+TEST_F(SpheresCli, WritesSpheresMaUnionMeshAndReport) {
+  const std::string xyzr = dir_.file("s.txt"), ma = dir_.file("s.ma"), mesh = dir_.file("u.ply");
+  const std::string report = dir_.file("r.json");
+  const CliRun r = cli("spheres " + q(mesh_) + " --resolution 32 -o " + q(xyzr) + " --ma " + q(ma) +
+                       " --union-mesh " + q(mesh) + " --report " + q(report));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("covers"), std::string::npos) << r.out;
+
+  std::ifstream in(report);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const auto written = j["spheres_written"].get<size_t>();
+  EXPECT_EQ(written, j["points"]["found"].get<size_t>());
+  const auto a = read_balls(xyzr, false), b = read_balls(ma, true);
+  ASSERT_EQ(a.size(), written);
+  EXPECT_EQ(a, b);
+  std::ifstream ma_in(ma);
+  std::string first;
+  std::getline(ma_in, first);
+  EXPECT_EQ(first, std::to_string(written) + " 0 0");
+
+  const nlohmann::json& rec = j["reconstruction"];
+  for (const char* key : {"covered_fraction", "outside_fraction", "hausdorff_rel_diagonal", "mean_distance_rel_diagonal",
+                          "hausdorff_union_to_surface_rel_diagonal", "hausdorff_surface_to_union_rel_diagonal"}) {
+    ASSERT_TRUE(rec.contains(key)) << key;
+  }
+  EXPECT_GT(rec["covered_fraction"].get<double>(), 0.8);
+  EXPECT_LT(rec["outside_fraction"].get<double>(), 1e-3);
+  EXPECT_TRUE(j["sheets"].contains("sheets"));
+
+  // The union's boundary is a closed, manifold, outward mesh.
+  const TriangleMesh union_mesh = read_mesh(mesh).mesh;
+  const MeshReport check = validate_mesh(union_mesh);
+  std::string problems;
+  for (const std::string& p : check.problems()) problems += p + "\n";
+  EXPECT_TRUE(check.usable()) << problems;
+  EXPECT_GT(check.signed_volume, 0.0) << "union mesh is inside-out";
+  EXPECT_EQ(static_cast<int64_t>(union_mesh.triangles.size()), rec["union_mesh_triangles"].get<int64_t>());
+}
+
+TEST_F(SpheresCli, SimplificationKeepsItsBudgetAndWritesTheKeptSpheres) {
+  const std::string xyzr = dir_.file("s.txt"), points = dir_.file("p.ply"), report = dir_.file("r.json");
+  const CliRun r = cli("spheres " + q(mesh_) + " --resolution 32 -q --simplify --max-volume-loss 0.05 -o " + q(xyzr) +
+                       " --points " + q(points) + " --report " + q(report));
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(report);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const nlohmann::json& s = j["simplification"];
+  EXPECT_LE(s["volume_loss"].get<double>(), 0.05);
+  EXPECT_LE(s["sheets_after"].get<int>(), s["sheets_before"].get<int>());
+  EXPECT_LE(s["tiny_sheets_after"].get<int>(), s["tiny_sheets_before"].get<int>());
+  EXPECT_EQ(read_balls(xyzr, false).size(), s["points_after"].get<size_t>());
+  EXPECT_EQ(j["spheres_written"].get<int64_t>(), s["points_after"].get<int64_t>());
+  EXPECT_TRUE(s["reconstruction_after"].contains("covered_fraction"));
+  EXPECT_TRUE(r.out.empty()) << "-q prints nothing";
+}
+
+TEST_F(SpheresCli, ThreadsDoNotChangeTheBytes) {
+  std::string out[2], mesh[2];
+  for (int t = 0; t < 2; ++t) {
+    out[t] = dir_.file("s" + std::to_string(t) + ".ma");
+    mesh[t] = dir_.file("u" + std::to_string(t) + ".off");
+    ASSERT_EQ(cli("spheres " + q(mesh_) + " --resolution 24 -q --simplify -o " + q(out[t]) + " --union-mesh " +
+                  q(mesh[t]) + " --threads " + std::to_string(t + 1))
+                  .code,
+              0);
+  }
+  EXPECT_TRUE(read_file(out[0]) == read_file(out[1]));
+  EXPECT_TRUE(read_file(mesh[0]) == read_file(mesh[1]));
+}
+
+TEST_F(SpheresCli, AnUnknownUnionMeshFormatFailsBeforeWritingAnything) {
+  const std::string xyzr = dir_.file("s.txt");
+  const CliRun r = cli("spheres " + q(mesh_) + " --resolution 24 -o " + q(xyzr) + " --union-mesh " + q(dir_.file("u.xyz")));
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find(".ply"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::ifstream(xyzr).good()) << "the sphere file was written before the failure";
+}
+
+}  // namespace
+}  // namespace medial::test
