@@ -45,9 +45,15 @@ add_library(medial
   src/output/atomic_file.cpp
   src/output/write_mesh.cpp
   src/output/write_spheres.cpp
+  src/output/write_curvature_ply.cpp
   src/sheets/segment_sheets.cpp
   src/sheets/simplify_sheets.cpp
+  src/curvature/medial_curvature.cpp
+  src/curvature/map_curvature_to_mesh.cpp
   src/reconstruct/sphere_union.cpp
+  src/curvature/vertex_curvature.cpp
+  src/curvature/rusinkiewicz_curvature.cpp
+  src/curvature/curvature_colour.cpp
 )
 add_library(medial::medial ALIAS medial)
 target_compile_features(medial PUBLIC cxx_std_17)
@@ -64,6 +70,7 @@ add_executable(medial_cli
   apps/medial/validate_command.cpp
   apps/medial/points_command.cpp
   apps/medial/spheres_command.cpp
+  apps/medial/curvature_command.cpp
   apps/medial/medial_pipeline.cpp
   apps/medial/cli_support.cpp
 )

@@ -5,6 +5,8 @@
 #include <iomanip>
 #include <limits>
 
+#include "medial/curvature/medial_curvature.h"
+#include "medial/errors.h"
 #include "medial/output/atomic_file.h"
 #include "medial/sheets/segment_sheets.h"
 
@@ -30,7 +32,15 @@ void write_le(std::ostream& out, int32_t v) {
 
 }  // namespace
 
-void write_points_ply(std::ostream& out, const MedialPoints& points, PlyEncoding encoding) {
+void write_points_ply(std::ostream& out, const MedialPoints& points, PlyEncoding encoding,
+                      const PointsPlyExtras& extras) {
+  const MedialCurvature* curvature = extras.curvature;
+  if (curvature && (curvature->a.k1.size() != points.size() || curvature->b.k1.size() != points.size())) {
+    throw InvalidInputError("write_points_ply: the curvature does not match the points");
+  }
+  if (extras.colours && extras.colours->size() != points.size()) {
+    throw InvalidInputError("write_points_ply: the colours do not match the points");
+  }
   const bool ascii = encoding == PlyEncoding::Ascii;
   out << "ply\n"
       << (ascii ? "format ascii 1.0\n" : "format binary_little_endian 1.0\n")
@@ -45,6 +55,10 @@ void write_points_ply(std::ostream& out, const MedialPoints& points, PlyEncoding
     for (const char* name : {"nx", "ny", "nz"}) out << "property double " << name << "\n";
     out << "property int sheet\n";
     for (const char* name : {"red", "green", "blue"}) out << "property uchar " << name << "\n";
+  }
+  if (curvature) {
+    for (const char* name : {"ka1", "ka2", "kb1", "kb2"}) out << "property double " << name << "\n";
+    for (const char* name : {"valid_a", "valid_b", "reason_a", "reason_b"}) out << "property uchar " << name << "\n";
   }
   out << "end_header\n";
   // 17 significant digits round-trip every double; the caller's precision is restored.
@@ -67,7 +81,7 @@ void write_points_ply(std::ostream& out, const MedialPoints& points, PlyEncoding
     if (sheets) {
       const Vec3& N = points.normal[n];
       const int32_t sheet = points.sheet[n];
-      const std::array<uint8_t, 3> rgb = sheet_colour(sheet);
+      const std::array<uint8_t, 3> rgb = extras.colours ? (*extras.colours)[n] : sheet_colour(sheet);
       if (ascii) {
         out << ' ' << N.x << ' ' << N.y << ' ' << N.z << ' ' << sheet << ' ' << int{rgb[0]} << ' ' << int{rgb[1]}
             << ' ' << int{rgb[2]};
@@ -77,13 +91,29 @@ void write_points_ply(std::ostream& out, const MedialPoints& points, PlyEncoding
         out.write(reinterpret_cast<const char*>(rgb.data()), 3);
       }
     }
+    if (curvature) {
+      const BoundarySide& a = curvature->a;
+      const BoundarySide& b = curvature->b;
+      const double k[4] = {a.k1[n], a.k2[n], b.k1[n], b.k2[n]};
+      const uint8_t flags[4] = {static_cast<uint8_t>(a.validity[n] == CurvatureValidity::Valid),
+                                static_cast<uint8_t>(b.validity[n] == CurvatureValidity::Valid),
+                                static_cast<uint8_t>(a.validity[n]), static_cast<uint8_t>(b.validity[n])};
+      if (ascii) {
+        for (double value : k) out << ' ' << value;
+        for (uint8_t f : flags) out << ' ' << int{f};
+      } else {
+        for (double value : k) write_le(out, value);
+        out.write(reinterpret_cast<const char*>(flags), 4);
+      }
+    }
     if (ascii) out << '\n';
   }
   out.precision(old_precision);
 }
 
-void write_points_ply(const std::string& path, const MedialPoints& points, PlyEncoding encoding) {
-  write_file_atomically(path, [&](std::ostream& out) { write_points_ply(out, points, encoding); });
+void write_points_ply(const std::string& path, const MedialPoints& points, PlyEncoding encoding,
+                      const PointsPlyExtras& extras) {
+  write_file_atomically(path, [&](std::ostream& out) { write_points_ply(out, points, encoding, extras); });
 }
 
 }  // namespace medial

@@ -265,4 +265,64 @@ double non_convex_solid_volume(double arm, double thickness, double height) {
   return (2.0 * arm * thickness - thickness * thickness) * height;
 }
 
+TriangleMesh make_jittered_icosphere(double radius, int subdivisions, double jitter_rel_edge,
+                                     uint64_t seed) {
+  if (!(jitter_rel_edge >= 0.0 && jitter_rel_edge <= 0.25))
+    invalid("make_jittered_icosphere: jitter_rel_edge must be in [0, 0.25]");
+  TriangleMesh mesh = make_icosphere(radius, subdivisions);
+  double edge_sum = 0.0;
+  for (const auto& f : mesh.triangles)
+    for (int j = 0; j < 3; ++j) edge_sum += distance(mesh.vertices[f[j]], mesh.vertices[f[(j + 1) % 3]]);
+  const double amplitude = jitter_rel_edge * edge_sum / (3.0 * static_cast<double>(mesh.triangles.size()));
+  uint64_t state = seed;
+  auto uniform_pm1 = [&state]() {  // SplitMix64 -> [-1, 1]
+    state += 0x9E3779B97F4A7C15ull;
+    uint64_t z = state;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return 2.0 * static_cast<double>(z >> 11) * (1.0 / 9007199254740992.0) - 1.0;
+  };
+  for (Vec3& p : mesh.vertices) {
+    const Vec3 n = normalized(p);
+    const Vec3 axis = std::abs(n.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+    const Vec3 t1 = normalized(cross(axis, n));
+    const Vec3 t2 = cross(n, t1);
+    const double s = uniform_pm1();
+    const double w = uniform_pm1();
+    p = normalized(p + (t1 * s + t2 * w) * amplitude) * radius;
+  }
+  return mesh;
+}
+
+TriangleMesh make_uv_sphere(double radius, int longitude_segments, int latitude_bands) {
+  if (!(radius > 0.0) || !std::isfinite(radius)) invalid("make_uv_sphere: radius must be > 0");
+  if (longitude_segments < 3 || latitude_bands < 2)
+    invalid("make_uv_sphere: need longitude_segments >= 3 and latitude_bands >= 2");
+  const int n = longitude_segments;
+  const int rings = latitude_bands - 1;
+  TriangleMesh mesh;
+  mesh.vertices.push_back({0.0, 0.0, radius});
+  for (int i = 1; i <= rings; ++i) {
+    const double theta = kPi * i / latitude_bands;
+    for (int j = 0; j < n; ++j) {
+      const double phi = 2.0 * kPi * j / n;
+      mesh.vertices.push_back({radius * std::sin(theta) * std::cos(phi),
+                               radius * std::sin(theta) * std::sin(phi), radius * std::cos(theta)});
+    }
+  }
+  mesh.vertices.push_back({0.0, 0.0, -radius});
+  const auto south = static_cast<int32_t>(mesh.vertices.size() - 1);
+  auto ring = [n](int i, int j) { return static_cast<int32_t>(1 + (i - 1) * n + (j % n)); };
+  for (int j = 0; j < n; ++j) mesh.triangles.push_back({0, ring(1, j), ring(1, j + 1)});
+  for (int i = 1; i < rings; ++i) {
+    for (int j = 0; j < n; ++j) {
+      mesh.triangles.push_back({ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)});
+      mesh.triangles.push_back({ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)});
+    }
+  }
+  for (int j = 0; j < n; ++j) mesh.triangles.push_back({ring(rings, j), south, ring(rings, j + 1)});
+  return mesh;
+}
+
 }  // namespace medial::test

@@ -125,4 +125,31 @@ TriangleMesh make_non_convex_solid(double arm, double thickness, double height, 
 // Closed-form volume (2 arm thickness - thickness^2) height; the mesh encloses exactly this.
 double non_convex_solid_volume(double arm, double thickness, double height);
 
+// ---------------------------------------------------------------------------------------------
+// Spheres of poorer mesh quality (for curvature estimators' dependence on the tessellation)
+// ---------------------------------------------------------------------------------------------
+
+// make_icosphere(radius, subdivisions) with every vertex moved tangentially by a pseudo-random
+// offset and projected back onto the sphere, so every vertex still lies on it (up to rounding)
+// and the exact curvature is still 1/radius everywhere. The offset is
+// jitter_rel_edge * L * (s t1 + w t2), L the mean edge length of the unjittered mesh, (t1, t2)
+// an orthonormal tangent basis at the vertex and s, w uniform on [-1, 1] from SplitMix64 seeded
+// with `seed` (portable: the same mesh on every platform). The topology is unchanged; each
+// vertex moves at most 0.36 L for jitter_rel_edge <= 0.25, which keeps the triangles
+// outward-oriented in practice (not proven; test_rusinkiewicz_curvature.cpp checks it).
+// Throws std::invalid_argument unless radius > 0, 0 <= subdivisions <= 8 and
+// 0 <= jitter_rel_edge <= 0.25.
+TriangleMesh make_jittered_icosphere(double radius, int subdivisions, double jitter_rel_edge,
+                                     uint64_t seed);
+
+// Latitude-longitude ("UV") sphere of the given radius: two poles and rings = latitude_bands - 1
+// rings of `longitude_segments` vertices at polar angles pi i / latitude_bands, longitudes
+// 2 pi j / longitude_segments, all exactly on the sphere. Pole caps are triangle fans, the
+// bands quads split along (i, j)-(i+1, j+1). With longitude_segments >> latitude_bands the
+// triangles are long and thin (and slivers near the poles). Outward (CCW) orientation.
+// Vertices: 2 + (latitude_bands - 1) longitude_segments; triangles: 2 longitude_segments
+// (latitude_bands - 1). Throws std::invalid_argument unless radius > 0,
+// longitude_segments >= 3 and latitude_bands >= 2.
+TriangleMesh make_uv_sphere(double radius, int longitude_segments, int latitude_bands);
+
 }  // namespace medial::test

@@ -736,4 +736,29 @@ std::vector<MedialSample> wall_medial_samples(double r_in, double r_out, double 
   return samples;
 }
 
+EllipsoidCurvature ellipsoid_principal_curvatures(double a, double b, double c, Vec3 p) {
+  const Vec3 A{1.0 / (a * a), 1.0 / (b * b), 1.0 / (c * c)};
+  const Vec3 q{A.x * p.x, A.y * p.y, A.z * p.z};
+  const double lq = norm(q);
+  EllipsoidCurvature out;
+  out.normal = q / lq;
+  const double abc2 = a * a * b * b * c * c;
+  out.gaussian = 1.0 / (abc2 * lq * lq * lq * lq);
+  out.mean = (a * a + b * b + c * c - squared_norm(p)) / (2.0 * abc2 * lq * lq * lq);
+  const Vec3& N = out.normal;
+  const double nAn = A.x * N.x * N.x + A.y * N.y * N.y + A.z * N.z * N.z;
+  out.mean_trace = (A.x + A.y + A.z - nAn) / (2.0 * lq);
+  const double disc = std::sqrt(std::max(0.0, out.mean * out.mean - out.gaussian));
+  out.k1 = out.mean + disc;
+  out.k2 = out.mean - disc;
+  const Vec3 axis = std::abs(N.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+  const Vec3 t1 = normalized(cross(axis, N));
+  const Vec3 t2 = cross(N, t1);
+  auto form = [&](Vec3 v, Vec3 w) { return (A.x * v.x * w.x + A.y * v.y * w.y + A.z * v.z * w.z) / lq; };
+  const double th = 0.5 * std::atan2(2.0 * form(t1, t2), form(t1, t1) - form(t2, t2));
+  out.d1 = t1 * std::cos(th) + t2 * std::sin(th);
+  out.d2 = cross(N, out.d1);
+  return out;
+}
+
 }  // namespace medial::test

@@ -242,4 +242,30 @@ double wall_object_angle(double r_in, double r_out, double height, Vec3 x);
 // distance to the nearer cap or wall on the corner sheets (0 at the rectangle corners).
 std::vector<MedialSample> wall_medial_samples(double r_in, double r_out, double height, double spacing);
 
+// --- Principal curvatures of the smooth ellipsoid x^2/a^2 + y^2/b^2 + z^2/c^2 = 1 ---
+//
+// Derivation. F(x) = x^T A x - 1 with A = diag(1/a^2, 1/b^2, 1/c^2); grad F = 2 A x, so with
+// q = A p the outward unit normal is N = q / |q|. For a level set the shape operator with the
+// outward normal (convex positive) is S = P Hess(F) P / |grad F| = P A P / |q| on the tangent
+// plane (P = I - N N^T): II(v, w) = v^T A w / |q| for tangent v, w. Hence
+//   K = det S = 1 / (a^2 b^2 c^2 |q|^4)                      (Gaussian curvature),
+//   H = tr S / 2 = (tr A - N^T A N) / (2 |q|)
+//     = (a^2 + b^2 + c^2 - |p|^2) / (2 a^2 b^2 c^2 |q|^3)    (mean curvature; the two forms
+//       agree on the ellipsoid, checked in test_rusinkiewicz_curvature.cpp),
+//   k1,2 = H +- sqrt(H^2 - K)  (k1 >= k2 > 0).
+// The principal directions are the eigenvectors of the 2x2 matrix M_ij = t_i^T A t_j / |q| in
+// an orthonormal tangent basis (t1, t2): d1 = cos(th) t1 + sin(th) t2 with
+// th = atan2(2 M_12, M_11 - M_22) / 2 (the larger eigenvalue), d2 = N x d1. At the four
+// umbilics (in the y = 0 plane for a > b > c) k1 = k2 and d1 is arbitrary.
+struct EllipsoidCurvature {
+  double k1 = 0.0, k2 = 0.0;  // 1 / model units, k1 >= k2
+  double gaussian = 0.0;       // K
+  double mean = 0.0;           // H, from the |p|^2 form
+  double mean_trace = 0.0;     // H, from the trace form (independent check)
+  Vec3 d1, d2, normal;         // unit; d1 x d2 = normal
+};
+
+// p must lie on the ellipsoid (a mesh vertex of make_ellipsoid); a, b, c > 0.
+EllipsoidCurvature ellipsoid_principal_curvatures(double a, double b, double c, Vec3 p);
+
 }  // namespace medial::test

@@ -2,13 +2,28 @@
 #pragma once
 
 #include <ostream>
+#include <array>
 #include <string>
+#include <vector>
 
 #include "medial/sample/medial_points.h"
 
 namespace medial {
 
 enum class PlyEncoding : uint8_t { BinaryLittleEndian = 0, Ascii };
+
+struct MedialCurvature;
+
+// What a points file may carry beyond the points themselves.
+struct PointsPlyExtras {
+  // Adds `double ka1 ka2 kb1 kb2` (the boundary curvatures of sides a and b, 0 where not
+  // valid), `uchar valid_a valid_b` (1 valid, 0 not) and `uchar reason_a reason_b`
+  // (CurvatureValidity: 0 valid, 1 no sheet, 2 small object angle, 3 sheet edge, 4 too few
+  // neighbours, 5 near singular, 6 below resolution).
+  const MedialCurvature* curvature = nullptr;
+  // Replaces the sheet colours (one per point), e.g. by curvature class.
+  const std::vector<std::array<uint8_t, 3>>* colours = nullptr;
+};
 
 // One `vertex` element per point with properties, in this order:
 //   double x y z radius object_angle ua_x ua_y ua_z ub_x ub_y ub_z
@@ -17,10 +32,12 @@ enum class PlyEncoding : uint8_t { BinaryLittleEndian = 0, Ascii };
 //   double nx ny nz   int sheet   uchar red green blue
 // (N with ua on its + side; sheet -1 for points in no sheet; one colour per sheet).
 // Loads in MeshLab, ParaView, Open3D, plyfile and numpy (see docs/file-formats.md).
-void write_points_ply(std::ostream& out, const MedialPoints& points, PlyEncoding encoding);
+void write_points_ply(std::ostream& out, const MedialPoints& points, PlyEncoding encoding,
+                      const PointsPlyExtras& extras = {});
 
 // Writes to `path` through a temporary file in the same folder, renamed on success, so a
 // failed run never leaves a half-written file. Throws IoError.
-void write_points_ply(const std::string& path, const MedialPoints& points, PlyEncoding encoding);
+void write_points_ply(const std::string& path, const MedialPoints& points, PlyEncoding encoding,
+                      const PointsPlyExtras& extras = {});
 
 }  // namespace medial

@@ -1,0 +1,227 @@
+// `medial curvature MESH -o OUT.ply`: per-vertex principal curvatures of the input mesh from
+// the medial points alone (Damon's radial shape operator), or by Rusinkiewicz's estimator,
+// coloured by curvature class on one scale for both (docs/curvature.md).
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "cli_support.h"
+#include "medial/curvature/curvature_colour.h"
+#include "medial/curvature/map_curvature_to_mesh.h"
+#include "medial/curvature/medial_curvature.h"
+#include "medial/curvature/rusinkiewicz_curvature.h"
+#include "medial/errors.h"
+#include "medial/output/atomic_file.h"
+#include "medial/output/write_curvature_ply.h"
+#include "medial/output/write_points_ply.h"
+#include "medial_pipeline.h"
+
+namespace medial::cli {
+
+namespace {
+
+struct CurvatureArgs {
+  MedialArgs medial;
+  std::string output_path;
+  std::string points_path;
+  std::string method = "medial";
+  std::string points_colour = "sheet";
+  MedialCurvatureOptions curvature;
+  CurvatureMapOptions map;
+};
+
+std::vector<std::array<uint8_t, 3>> colours_of(const VertexCurvature& c, double cscale) {
+  std::vector<std::array<uint8_t, 3>> colours(c.size());
+  for (size_t v = 0; v < c.size(); ++v) colours[v] = curvature_colour(c.k1[v], c.k2[v], cscale);
+  return colours;
+}
+
+// Per curvature class of the baseline: vertices, and both methods' mean k1, k2 there.
+nlohmann::json compare_json(const VertexCurvature& baseline, const MappedCurvature& medial, double cscale) {
+  struct Acc {
+    int64_t n = 0, n_medial = 0;
+    double k1 = 0, k2 = 0, mk1 = 0, mk2 = 0, dk1 = 0, dk2 = 0;
+  };
+  Acc acc[6];
+  for (size_t v = 0; v < baseline.size(); ++v) {
+    Acc& a = acc[static_cast<int>(curvature_class(baseline.k1[v], baseline.k2[v], cscale))];
+    ++a.n;
+    a.k1 += baseline.k1[v];
+    a.k2 += baseline.k2[v];
+    if (medial.source[v] == CurvatureSource::None) continue;
+    ++a.n_medial;
+    a.mk1 += medial.curvature.k1[v];
+    a.mk2 += medial.curvature.k2[v];
+    a.dk1 += std::abs(medial.curvature.k1[v] - baseline.k1[v]);
+    a.dk2 += std::abs(medial.curvature.k2[v] - baseline.k2[v]);
+  }
+  nlohmann::json classes = nlohmann::json::object();
+  for (int c = 0; c < 6; ++c) {
+    const Acc& a = acc[c];
+    if (a.n == 0) continue;
+    const double n = static_cast<double>(a.n), m = static_cast<double>(std::max<int64_t>(a.n_medial, 1));
+    classes[curvature_class_name(static_cast<CurvatureClass>(c))] = {
+        {"vertices", a.n},
+        {"vertices_with_medial_curvature", a.n_medial},
+        {"rusinkiewicz_mean_k1", a.k1 / n},
+        {"rusinkiewicz_mean_k2", a.k2 / n},
+        {"medial_mean_k1", a.mk1 / m},
+        {"medial_mean_k2", a.mk2 / m},
+        {"mean_abs_difference_k1", a.dk1 / m},
+        {"mean_abs_difference_k2", a.dk2 / m}};
+  }
+  return classes;
+}
+
+int run_curvature(const CurvatureArgs& args) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const auto thread_limit = limit_threads(args.medial.threads);
+  const bool medial_method = args.method == "medial";
+  args.curvature.validate();
+  args.map.validate();
+  if (!medial_method && !args.points_path.empty()) {
+    throw InvalidInputError("--points needs --method medial (the baseline computes no medial points)");
+  }
+
+  nlohmann::json report;
+  std::optional<MedialRun> run;
+  LoadedMesh loaded_only;
+  if (medial_method) {
+    run = run_medial_pipeline(args.medial);
+  } else {
+    loaded_only = load_mesh(args.medial.mesh_path, args.medial.quiet);
+  }
+  const TriangleMesh& mesh = run ? run->loaded.prepared.mesh : loaded_only.prepared.mesh;
+
+  // The baseline always runs: its curvatures fix the one colour scale both methods share.
+  auto t0 = std::chrono::steady_clock::now();
+  const VertexCurvature baseline = rusinkiewicz_curvature(mesh);
+  const double baseline_s = seconds_since(t0);
+  const double feature_size = curvature_feature_size(baseline, mesh);
+  const double cscale = curvature_colour_scale(feature_size);
+
+  std::optional<MedialCurvature> medial;
+  std::optional<MappedCurvature> mapped;
+  double medial_s = 0.0, map_s = 0.0;
+  if (medial_method) {
+    t0 = std::chrono::steady_clock::now();
+    medial = medial_curvature(run->result.points, run->sheets, run->result.voxel_size, args.curvature);
+    medial_s = seconds_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    mapped = map_curvature_to_mesh(mesh, *medial, run->result.voxel_size, args.map);
+    map_s = seconds_since(t0);
+  }
+
+  t0 = std::chrono::steady_clock::now();
+  const VertexCurvature& result = mapped ? mapped->curvature : baseline;
+  const std::vector<CurvatureSource> source =
+      mapped ? mapped->source : std::vector<CurvatureSource>(mesh.vertices.size(), CurvatureSource::Measured);
+  write_curvature_ply(args.output_path, mesh, result, source, colours_of(result, cscale));
+  if (!args.points_path.empty()) {
+    PointsPlyExtras extras;
+    extras.curvature = &*medial;
+    std::vector<std::array<uint8_t, 3>> point_colours;
+    if (args.points_colour == "curvature") {
+      // Each point coloured by the class of its a side (its b side where a is not valid).
+      const MedialPoints& pts = run->result.points;
+      point_colours.resize(pts.size(), {128, 128, 128});
+      for (size_t n = 0; n < pts.size(); ++n) {
+        const BoundarySide& side = medial->a.validity[n] == CurvatureValidity::Valid ? medial->a : medial->b;
+        if (side.validity[n] == CurvatureValidity::Valid) {
+          point_colours[n] = curvature_colour(side.k1[n], side.k2[n], cscale);
+        }
+      }
+      extras.colours = &point_colours;
+    }
+    write_points_ply(args.points_path, run->result.points, PlyEncoding::BinaryLittleEndian, extras);
+  }
+  const double write_s = seconds_since(t0);
+  const double total_s = seconds_since(t_start);
+
+  if (!args.medial.report_path.empty()) {
+    report = run ? medial_report(*run, args.medial, "curvature")
+                 : nlohmann::json{{"medial_version", MEDIAL_VERSION}, {"command", "curvature"}};
+    report["parameters"]["method"] = args.method;
+    report["parameters"]["output"] = args.output_path;
+    report["parameters"]["feature_size"] = feature_size;
+    report["parameters"]["colour_scale"] = cscale;
+    report["times_s"]["rusinkiewicz"] = baseline_s;
+    if (medial) {
+      nlohmann::json sides;
+      for (const auto& [name, side] : {std::pair<const char*, const BoundarySide*>{"a", &medial->a}, {"b", &medial->b}}) {
+        nlohmann::json counts;
+        for (int v = 0; v < kCurvatureValidityCount; ++v) {
+          counts[curvature_validity_name(static_cast<CurvatureValidity>(v))] = side->count[static_cast<size_t>(v)];
+        }
+        sides[name] = counts;
+      }
+      report["parameters"]["smoothing_sigma"] = medial->smoothing_sigma;
+      report["parameters"]["step"] = medial->step;
+      report["medial_curvature"] = {{"sides", sides}, {"boundary_samples", mapped->samples}};
+      report["mesh_curvature"] = {{"measured_vertices", mapped->measured},
+                                  {"propagated_vertices", mapped->propagated},
+                                  {"unreached_vertices", mapped->unreached},
+                                  {"propagation_rings", mapped->rings}};
+      report["compare"] = compare_json(baseline, *mapped, cscale);
+      report["times_s"]["medial_curvature"] = medial_s;
+      report["times_s"]["map_to_mesh"] = map_s;
+    }
+    report["times_s"]["write"] = write_s;
+    report["times_s"]["total"] = total_s;
+    report["peak_memory_bytes"] = peak_memory_bytes();
+    write_file_atomically(args.medial.report_path, [&](std::ostream& out) { out << report.dump(2) << "\n"; });
+  }
+
+  if (!args.medial.quiet) {
+    if (run) {
+      print_medial_summary(*run, args.medial);
+      std::printf("medial curvature: %lld + %lld valid sides; mesh: %lld vertices measured, %lld propagated, %lld "
+                  "unreached\n",
+                  static_cast<long long>(medial->a.valid()), static_cast<long long>(medial->b.valid()),
+                  static_cast<long long>(mapped->measured), static_cast<long long>(mapped->propagated),
+                  static_cast<long long>(mapped->unreached));
+    }
+    std::printf("%.2f s, peak %.0f MiB; wrote %s%s%s\n", total_s,
+                static_cast<double>(peak_memory_bytes()) / (1024.0 * 1024.0), args.output_path.c_str(),
+                args.points_path.empty() ? "" : ", ", args.points_path.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_curvature_command(CLI::App& parent) {
+  auto args = std::make_shared<CurvatureArgs>();
+  const MedialCurvatureOptions defaults;
+  const CurvatureMapOptions map_defaults;
+  CLI::App* app = parent.add_subcommand(
+      "curvature", "Principal curvatures of the mesh from its medial points (or Rusinkiewicz's estimator), as PLY");
+  add_medial_options(app, args->medial);
+  app->add_option("-o,--output", args->output_path, "Output PLY: the mesh with per-vertex curvature")->required();
+  app->add_option("--method", args->method, "medial (Damon's radial shape operator) or rusinkiewicz (the baseline)")
+      ->default_val(args->method)
+      ->check(CLI::IsMember({"medial", "rusinkiewicz"}));
+  app->add_option("--points", args->points_path, "Also write the medial points with both sides' curvatures (PLY)");
+  app->add_option("--points-colour", args->points_colour, "Colour the points by sheet or by curvature class")
+      ->default_val(args->points_colour)
+      ->check(CLI::IsMember({"sheet", "curvature"}));
+  app->add_option("--smoothing-sigma", args->curvature.smoothing_sigma,
+                  "sigma of the spoke smoothing, model units [default: smoothing-sigma-rel-voxel x h]")
+      ->check(CLI::PositiveNumber);
+  app->add_option("--smoothing-sigma-rel-voxel", args->curvature.smoothing_sigma_rel_voxel,
+                  "Default sigma as a multiple of h")
+      ->default_val(defaults.smoothing_sigma_rel_voxel);
+  app->add_option("--step-rel-voxel", args->curvature.step_rel_voxel, "delta, the derivative step, as a multiple of h")
+      ->default_val(defaults.step_rel_voxel);
+  app->add_option("--map-radius-rel-voxel", args->map.radius_rel_voxel,
+                  "Boundary samples within this x h of a vertex give it its curvature")
+      ->default_val(map_defaults.radius_rel_voxel);
+  app->add_option("--max-propagation-rings", args->map.max_propagation_rings,
+                  "Vertices no sample reaches take their neighbours' curvature for at most this many rings")
+      ->default_val(map_defaults.max_propagation_rings);
+  return {app, [args] { return run_curvature(*args); }};
+}
+
+}  // namespace medial::cli

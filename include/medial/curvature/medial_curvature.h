@@ -1,0 +1,87 @@
+// Boundary curvature from the medial points alone: Damon's radial shape operator (spec 6).
+//
+// Paper -> code, per point x0 of a sheet with normal N, spokes U_a (+N side) and U_b:
+//   U~ = sum w U / sum w, w = exp(-|x - x0|^2 / 2 sigma^2)   smoothed spoke (same sheet, 3 sigma)
+//   r = |U~|, U^ = U~ / r                                      radius and unit spoke
+//   x1: same-sheet neighbour at tangential distance ~ delta     v1 = P_N(x1 - x0) / d1
+//   x2 = x0 + delta v2, v2 = N x v1                            U^(x2) by Gaussian interpolation
+//   D_k = (U^(x_k) - U^(x0)) / d_k                             dU^/dv_k
+//   s_k = -proj_U(D_k), proj_U(w) = w - (w.N / U^.N) U^        S_rad(v_k), in T_x0 M
+//   S = [v_i . s_j]                                            radial shape operator, basis (v1, v2)
+//   kappa = -kappa_r / (1 - r kappa_r)                         boundary curvature, convex positive
+// computed through the equivalent, always-real boundary tensor (spec 6.2.7)
+//   II = -A S (I - r S)^-1 A^-1,  A = [w_i . v_j], (w1, w2) an orthonormal basis of U^-perp,
+// symmetrized and diagonalized, so the principal directions come out tangent to the boundary.
+// Both sides are computed, each with its own spoke (same basis, different projection).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "medial/sample/medial_points.h"
+#include "medial/sheets/segment_sheets.h"
+#include "medial/vec3.h"
+
+namespace medial {
+
+struct MedialCurvatureOptions {
+  // sigma of the spoke smoothing and of the interpolation at x2, model units; when unset,
+  // smoothing_sigma_rel_voxel x h (the paper's value was lost; spec 13.1 proposes h).
+  std::optional<double> smoothing_sigma;
+  double smoothing_sigma_rel_voxel = 1.0;
+  // delta, the derivative step, as a multiple of h (spec 13.2). x1 must lie at a tangential
+  // distance in [0.5, 1.5] delta and within 0.5 delta of the tangent plane.
+  double step_rel_voxel = 2.0;
+  // Neighbours used for derivatives must have normals within this of N0, radians.
+  double max_normal_angle = 0.1;
+  // x2's interpolation needs at least this many same-sheet points with weight >= 0.1.
+  int32_t min_support_points = 3;
+  // proj_U divides by U^.N = sin(theta): points with a smaller object angle are invalid.
+  double min_object_angle = 0.3;
+  // A side is invalid when 1 - r kappa_r <= this for a principal radial curvature (a concave
+  // crease: neighbouring points share a foot point).
+  double min_one_minus_r_kappa = 0.05;
+  void validate() const;  // throws InvalidInputError naming the field
+};
+
+// Why a side has no curvature.
+enum class CurvatureValidity : uint8_t {
+  Valid = 0,
+  NoSheet,           // the point is in no sheet or in a tiny one (spec 5.4)
+  SmallObjectAngle,  // theta < min_object_angle
+  SheetEdge,         // no x1 at the right distance (sheet edge, narrow sheet, sparse sampling)
+  TooFewNeighbours,  // x2's interpolation has too little support
+  NearSingular,      // 1 - r kappa_r <= min_one_minus_r_kappa
+  BelowResolution,   // |kappa| > 1/h
+};
+constexpr int kCurvatureValidityCount = 7;
+const char* curvature_validity_name(CurvatureValidity v);
+
+// One side (a or b) of every medial point: the boundary point x0 + U it maps to and the
+// principal curvatures there. Curvatures in 1/model units, convex positive with the outward
+// normal U^ (a sphere of radius R: +1/R); k1 >= k2; d1, d2 unit, tangent to the boundary
+// (orthogonal to `normal`), orthogonal, d1 x d2 = normal. Zero where not valid.
+struct BoundarySide {
+  std::vector<Vec3> point;   // x0 + U (the raw spoke: exactly on the mesh for side a)
+  std::vector<Vec3> normal;  // U^, smoothed: the boundary's outward normal
+  std::vector<double> k1, k2;
+  std::vector<Vec3> d1, d2;
+  std::vector<CurvatureValidity> validity;
+  std::array<int64_t, kCurvatureValidityCount> count{};  // points per validity
+  int64_t valid() const { return count[0]; }
+};
+
+struct MedialCurvature {
+  BoundarySide a, b;  // a: the +N side (spoke_a), b: the -N side
+  double smoothing_sigma = 0.0;  // resolved, model units
+  double step = 0.0;             // delta, model units
+};
+
+// `points` and `sheets` as segment_sheets() left them (sheets >= sheets.sheets are tiny);
+// `voxel_size` is h. Parallel over points; deterministic.
+MedialCurvature medial_curvature(const MedialPoints& points, const SheetSummary& sheets, double voxel_size,
+                                 const MedialCurvatureOptions& options = {});
+
+}  // namespace medial

@@ -1,0 +1,24 @@
+// Writing the input mesh with per-vertex curvature as PLY (binary little-endian).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "medial/curvature/map_curvature_to_mesh.h"
+#include "medial/curvature/vertex_curvature.h"
+#include "medial/mesh/triangle_mesh.h"
+
+namespace medial {
+
+// `element vertex` with
+//   double x y z   double k1 k2 d1x d1y d1z d2x d2y d2z   uchar source   uchar red green blue
+// (source: 0 none, 1 measured, 2 propagated; the baseline writes 1 everywhere) and
+// `element face` with `list uchar int vertex_indices`. Through a temporary file renamed on
+// success. Throws IoError, or InvalidInputError when the arrays do not match the mesh.
+void write_curvature_ply(const std::string& path, const TriangleMesh& mesh, const VertexCurvature& curvature,
+                         const std::vector<CurvatureSource>& source,
+                         const std::vector<std::array<uint8_t, 3>>& colours);
+
+}  // namespace medial

@@ -1,0 +1,200 @@
+#include "medial/curvature/map_curvature_to_mesh.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "medial/errors.h"
+
+namespace medial {
+
+namespace {
+
+struct BoundarySample {
+  Vec3 point, normal;
+  TangentFrame frame;  // (d1, d2, normal)
+  double k1, k2;
+};
+
+std::vector<BoundarySample> boundary_samples(const MedialCurvature& medial) {
+  std::vector<BoundarySample> samples;
+  for (const BoundarySide* side : {&medial.a, &medial.b}) {
+    for (size_t n = 0; n < side->validity.size(); ++n) {
+      if (side->validity[n] != CurvatureValidity::Valid) continue;
+      samples.push_back({side->point[n], side->normal[n], {side->d1[n], side->d2[n], side->normal[n]}, side->k1[n],
+                         side->k2[n]});
+    }
+  }
+  return samples;
+}
+
+// Samples hashed into cubic cells of edge `cell`: a ball of radius <= cell lies in the 27
+// cells around its centre's.
+class SampleGrid {
+ public:
+  SampleGrid(const std::vector<BoundarySample>& samples, double cell) : cell_(cell) {
+    entries_.reserve(samples.size());
+    for (size_t n = 0; n < samples.size(); ++n) entries_.push_back({key_of(samples[n].point), static_cast<int32_t>(n)});
+    std::sort(entries_.begin(), entries_.end(),
+              [](const Entry& a, const Entry& b) { return a.key != b.key ? a.key < b.key : a.index < b.index; });
+  }
+  template <typename Visit>
+  void for_each_near(const Vec3& p, Visit&& visit) const {
+    const int64_t ci = coordinate(p.x), cj = coordinate(p.y), ck = coordinate(p.z);
+    for (int64_t di = -1; di <= 1; ++di) {
+      for (int64_t dj = -1; dj <= 1; ++dj) {
+        for (int64_t dk = -1; dk <= 1; ++dk) {
+          const uint64_t key = pack(ci + di, cj + dj, ck + dk);
+          auto it = std::lower_bound(entries_.begin(), entries_.end(), key,
+                                     [](const Entry& e, uint64_t k) { return e.key < k; });
+          for (; it != entries_.end() && it->key == key; ++it) visit(it->index);
+        }
+      }
+    }
+  }
+
+ private:
+  struct Entry {
+    uint64_t key;
+    int32_t index;
+  };
+  int64_t coordinate(double x) const { return static_cast<int64_t>(std::floor(x / cell_)); }
+  static uint64_t pack(int64_t i, int64_t j, int64_t k) {
+    const uint64_t m = (uint64_t{1} << 21) - 1;  // 21 bits per axis, wrapping: a collision only adds candidates
+    return ((static_cast<uint64_t>(i) & m) << 42) | ((static_cast<uint64_t>(j) & m) << 21) | (static_cast<uint64_t>(k) & m);
+  }
+  uint64_t key_of(const Vec3& p) const { return pack(coordinate(p.x), coordinate(p.y), coordinate(p.z)); }
+  double cell_;
+  std::vector<Entry> entries_;
+};
+
+struct Tensor {
+  double ku = 0, kuv = 0, kv = 0;
+};
+
+}  // namespace
+
+void CurvatureMapOptions::validate() const {
+  if (radius && !(*radius > 0.0 && std::isfinite(*radius))) throw InvalidInputError("map radius must be positive");
+  if (!(radius_rel_voxel > 0.0 && radius_rel_voxel <= 64.0)) throw InvalidInputError("radius_rel_voxel must be in (0, 64]");
+  if (sigma && !(*sigma > 0.0 && std::isfinite(*sigma))) throw InvalidInputError("map sigma must be positive");
+  if (!(sigma_rel_voxel > 0.0 && sigma_rel_voxel <= 64.0)) throw InvalidInputError("sigma_rel_voxel must be in (0, 64]");
+  if (!(min_normal_dot > -1.0 && min_normal_dot < 1.0)) throw InvalidInputError("min_normal_dot must be in (-1, 1)");
+  if (max_propagation_rings < 0) throw InvalidInputError("max_propagation_rings must be >= 0");
+}
+
+MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurvature& medial, double h,
+                                      const CurvatureMapOptions& options) {
+  options.validate();
+  if (!(h > 0.0 && std::isfinite(h))) throw InvalidInputError("map_curvature_to_mesh: voxel_size must be positive");
+  const double radius = options.radius ? *options.radius : options.radius_rel_voxel * h;
+  const double sigma = options.sigma ? *options.sigma : options.sigma_rel_voxel * h;
+  const size_t n_vertices = mesh.vertices.size();
+  const std::vector<Vec3> normals = vertex_normals(mesh);
+  const std::vector<TangentFrame> frames = vertex_frames(mesh, normals);
+  const std::vector<double> areas = point_areas(mesh);
+
+  const std::vector<BoundarySample> samples = boundary_samples(medial);
+  const SampleGrid grid(samples, radius);
+  MappedCurvature out;
+  out.samples = static_cast<int64_t>(samples.size());
+  out.source.assign(n_vertices, CurvatureSource::None);
+  std::vector<Tensor> tensor(n_vertices);
+
+  // Measured: the weighted average of nearby samples in the vertex's frame.
+  const double radius2 = radius * radius, inv_two_sigma2 = 1.0 / (2.0 * sigma * sigma);
+  tbb::parallel_for(size_t{0}, n_vertices, [&](size_t v) {
+    const Vec3 p = mesh.vertices[v];
+    const Vec3 n = normals[v];
+    if (norm(n) == 0.0) return;
+    Tensor sum;
+    double total = 0.0;
+    grid.for_each_near(p, [&](int32_t s) {
+      const BoundarySample& b = samples[s];
+      const Vec3 d = b.point - p;
+      const double d2 = dot(d, d);
+      const double agree = dot(b.normal, n);
+      if (d2 > radius2 || agree <= options.min_normal_dot) return;
+      const double w = std::exp(-d2 * inv_two_sigma2) * agree;
+      const std::array<double, 3> t = project_curvature(b.frame, b.k1, 0.0, b.k2, frames[v]);
+      sum.ku += w * t[0];
+      sum.kuv += w * t[1];
+      sum.kv += w * t[2];
+      total += w;
+    });
+    if (total > 0.0) {
+      tensor[v] = {sum.ku / total, sum.kuv / total, sum.kv / total};
+      out.source[v] = CurvatureSource::Measured;
+    }
+  });
+
+  // Propagated: ring by ring over the 1-ring graph.
+  std::vector<std::vector<int32_t>> neighbours(n_vertices);
+  for (const auto& t : mesh.triangles) {
+    for (int c = 0; c < 3; ++c) {
+      neighbours[t[c]].push_back(t[(c + 1) % 3]);
+      neighbours[t[c]].push_back(t[(c + 2) % 3]);
+    }
+  }
+  for (auto& list : neighbours) {
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+  }
+  for (int32_t ring = 1; ring <= options.max_propagation_rings; ++ring) {
+    std::vector<size_t> front;
+    for (size_t v = 0; v < n_vertices; ++v) {
+      if (out.source[v] != CurvatureSource::None || norm(normals[v]) == 0.0) continue;
+      for (int32_t u : neighbours[v]) {
+        if (out.source[u] != CurvatureSource::None) {
+          front.push_back(v);
+          break;
+        }
+      }
+    }
+    if (front.empty()) break;
+    std::vector<Tensor> filled(front.size());
+    tbb::parallel_for(size_t{0}, front.size(), [&](size_t f) {
+      const size_t v = front[f];
+      Tensor sum;
+      double total = 0.0;
+      for (int32_t u : neighbours[v]) {
+        if (out.source[u] == CurvatureSource::None) continue;
+        const std::array<double, 3> t = project_curvature(frames[u], tensor[u].ku, tensor[u].kuv, tensor[u].kv, frames[v]);
+        const double w = areas[u];
+        sum.ku += w * t[0];
+        sum.kuv += w * t[1];
+        sum.kv += w * t[2];
+        total += w;
+      }
+      if (total > 0.0) filled[f] = {sum.ku / total, sum.kuv / total, sum.kv / total};
+    });
+    for (size_t f = 0; f < front.size(); ++f) {
+      tensor[front[f]] = filled[f];
+      out.source[front[f]] = CurvatureSource::Propagated;
+    }
+    out.rings = ring;
+  }
+
+  VertexCurvature& c = out.curvature;
+  c.k1.assign(n_vertices, 0.0);
+  c.k2.assign(n_vertices, 0.0);
+  c.d1.assign(n_vertices, Vec3{});
+  c.d2.assign(n_vertices, Vec3{});
+  c.normal = normals;
+  for (size_t v = 0; v < n_vertices; ++v) {
+    switch (out.source[v]) {
+      case CurvatureSource::Measured: ++out.measured; break;
+      case CurvatureSource::Propagated: ++out.propagated; break;
+      case CurvatureSource::None: ++out.unreached; continue;
+    }
+    const PrincipalCurvatures pc = diagonalize_curvature(frames[v], tensor[v].ku, tensor[v].kuv, tensor[v].kv);
+    c.k1[v] = pc.k1;
+    c.k2[v] = pc.k2;
+    c.d1[v] = pc.d1;
+    c.d2[v] = pc.d2;
+  }
+  return out;
+}
+
+}  // namespace medial

@@ -1,0 +1,299 @@
+#include "medial/curvature/medial_curvature.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "medial/errors.h"
+
+namespace medial {
+
+namespace {
+
+// Points bucketed by voxel / bucket, so every point within `bucket` voxels of x0 lies in
+// the 27 buckets around x0's.
+
+uint64_t bucket_key(int64_t i, int64_t j, int64_t k) {
+  return (static_cast<uint64_t>(i + 1) << 42) | (static_cast<uint64_t>(j + 1) << 21) | static_cast<uint64_t>(k + 1);
+}
+
+class PointBuckets {
+ public:
+  PointBuckets(const MedialPoints& points, int32_t bucket) : bucket_(bucket) {
+    entries_.reserve(points.size());
+    for (size_t n = 0; n < points.size(); ++n) {
+      const VoxelIndex& v = points.voxel[n];
+      entries_.push_back({bucket_key(v[0] / bucket_, v[1] / bucket_, v[2] / bucket_), static_cast<int32_t>(n)});
+    }
+    std::sort(entries_.begin(), entries_.end(),
+              [](const Entry& a, const Entry& b) { return a.key != b.key ? a.key < b.key : a.point < b.point; });
+  }
+  // Calls visit(n) for every point in the 27 buckets around voxel v, in a fixed order.
+  template <typename Visit>
+  void for_each_near(const VoxelIndex& v, Visit&& visit) const {
+    const int64_t bi = v[0] / bucket_, bj = v[1] / bucket_, bk = v[2] / bucket_;
+    for (int64_t di = -1; di <= 1; ++di) {
+      for (int64_t dj = -1; dj <= 1; ++dj) {
+        for (int64_t dk = -1; dk <= 1; ++dk) {
+          if (bi + di < 0 || bj + dj < 0 || bk + dk < 0) continue;
+          const uint64_t key = bucket_key(bi + di, bj + dj, bk + dk);
+          auto it = std::lower_bound(entries_.begin(), entries_.end(), key,
+                                     [](const Entry& e, uint64_t k) { return e.key < k; });
+          for (; it != entries_.end() && it->key == key; ++it) visit(it->point);
+        }
+      }
+    }
+  }
+
+ private:
+  struct Entry {
+    uint64_t key;
+    int32_t point;
+  };
+  int32_t bucket_;
+  std::vector<Entry> entries_;
+};
+
+Vec3 unit(const Vec3& v) { return v * (1.0 / norm(v)); }
+
+// Eigen-decomposition of the symmetric 2x2 [[a, b], [b, c]]: l1 >= l2, (cos t, sin t) for l1.
+void symmetric_eigen(double a, double b, double c, double& l1, double& l2, double& cs, double& sn) {
+  const double half_trace = 0.5 * (a + c);
+  const double half_diff = 0.5 * (a - c);
+  const double root = std::hypot(half_diff, b);
+  l1 = half_trace + root;
+  l2 = half_trace - root;
+  const double angle = 0.5 * std::atan2(2.0 * b, a - c);  // direction of l1
+  cs = std::cos(angle);
+  sn = std::sin(angle);
+}
+
+struct Resolved {
+  double sigma, delta, h, cos_normal;
+};
+
+// The smoothed unit spokes and radii of both sides at every point (step 1).
+struct SmoothedSpokes {
+  std::vector<Vec3> unit_a, unit_b;
+  std::vector<double> r_a, r_b;
+};
+
+bool in_big_sheet(const MedialPoints& p, const SheetSummary& sheets, size_t n) {
+  return p.sheet[n] >= 0 && p.sheet[n] < sheets.sheets;
+}
+
+}  // namespace
+
+const char* curvature_validity_name(CurvatureValidity v) {
+  switch (v) {
+    case CurvatureValidity::Valid: return "valid";
+    case CurvatureValidity::NoSheet: return "no_sheet";
+    case CurvatureValidity::SmallObjectAngle: return "small_object_angle";
+    case CurvatureValidity::SheetEdge: return "sheet_edge";
+    case CurvatureValidity::TooFewNeighbours: return "too_few_neighbours";
+    case CurvatureValidity::NearSingular: return "near_singular";
+    case CurvatureValidity::BelowResolution: return "below_resolution";
+  }
+  return "unknown";
+}
+
+void MedialCurvatureOptions::validate() const {
+  if (smoothing_sigma && !(*smoothing_sigma > 0.0 && std::isfinite(*smoothing_sigma))) {
+    throw InvalidInputError("smoothing_sigma must be positive (model units)");
+  }
+  if (!(smoothing_sigma_rel_voxel > 0.0 && smoothing_sigma_rel_voxel <= 16.0)) {
+    throw InvalidInputError("smoothing_sigma_rel_voxel must be in (0, 16]");
+  }
+  if (!(step_rel_voxel >= 1.0 && step_rel_voxel <= 16.0)) throw InvalidInputError("step_rel_voxel must be in [1, 16]");
+  if (!(max_normal_angle > 0.0 && max_normal_angle < M_PI / 2)) {
+    throw InvalidInputError("curvature max_normal_angle must be in (0, pi/2) radians");
+  }
+  if (min_support_points < 1) throw InvalidInputError("min_support_points must be at least 1");
+  if (!(min_object_angle >= 0.0 && min_object_angle < M_PI / 2)) {
+    throw InvalidInputError("curvature min_object_angle must be in [0, pi/2) radians");
+  }
+  if (!(min_one_minus_r_kappa >= 0.0 && min_one_minus_r_kappa < 1.0)) {
+    throw InvalidInputError("min_one_minus_r_kappa must be in [0, 1)");
+  }
+}
+
+MedialCurvature medial_curvature(const MedialPoints& p, const SheetSummary& sheets, double h,
+                                 const MedialCurvatureOptions& options) {
+  options.validate();
+  if (!(h > 0.0 && std::isfinite(h))) throw InvalidInputError("medial_curvature: voxel_size must be positive");
+  if (p.sheet.size() != p.size() || p.normal.size() != p.size()) {
+    throw InvalidInputError("medial_curvature needs points segmented into sheets (segment_sheets)");
+  }
+  Resolved rs;
+  rs.h = h;
+  rs.sigma = options.smoothing_sigma ? *options.smoothing_sigma : options.smoothing_sigma_rel_voxel * h;
+  rs.delta = options.step_rel_voxel * h;
+  rs.cos_normal = std::cos(options.max_normal_angle);
+  // Every neighbour used lies within 3 sigma of x0, or of x2 = x0 + delta v2 (so within
+  // delta + 3 sigma of x0), or is x1 (within 1.6 delta): the buckets must reach that far.
+  // A point in voxel v is within h sqrt(3) / 2 of v's centre, hence the extra voxel.
+  const double reach = std::max(rs.delta + 3.0 * rs.sigma, 1.6 * rs.delta);
+  const auto bucket = static_cast<int32_t>(std::ceil(reach / h)) + 1;
+  const size_t n_points = p.size();
+  const PointBuckets buckets(p, bucket);
+  const double inv_two_sigma2 = 1.0 / (2.0 * rs.sigma * rs.sigma);
+  const double reach2 = 9.0 * rs.sigma * rs.sigma;
+
+  // Step 1: smoothed spokes over same-sheet points within 3 sigma whose normals agree
+  // loosely (N0 . N >= 0.5: a sheet folded back on itself is not averaged across).
+  SmoothedSpokes sm;
+  sm.unit_a.assign(n_points, Vec3{});
+  sm.unit_b.assign(n_points, Vec3{});
+  sm.r_a.assign(n_points, 0.0);
+  sm.r_b.assign(n_points, 0.0);
+  tbb::parallel_for(size_t{0}, n_points, [&](size_t n0) {
+    if (!in_big_sheet(p, sheets, n0)) return;
+    Vec3 sum_a{}, sum_b{};
+    double sum_w = 0.0;
+    const Vec3 x0 = p.position[n0];
+    buckets.for_each_near(p.voxel[n0], [&](int32_t n) {
+      if (p.sheet[n] != p.sheet[n0] || dot(p.normal[n], p.normal[n0]) < 0.5) return;
+      const Vec3 d = p.position[n] - x0;
+      const double d2 = dot(d, d);
+      if (d2 > reach2) return;
+      const double w = std::exp(-d2 * inv_two_sigma2);
+      sum_a += p.spoke_a[n] * w;
+      sum_b += p.spoke_b[n] * w;
+      sum_w += w;
+    });
+    sm.r_a[n0] = norm(sum_a) / sum_w;
+    sm.r_b[n0] = norm(sum_b) / sum_w;
+    sm.unit_a[n0] = unit(sum_a);
+    sm.unit_b[n0] = unit(sum_b);
+  });
+
+  MedialCurvature out;
+  out.smoothing_sigma = rs.sigma;
+  out.step = rs.delta;
+  for (BoundarySide* side : {&out.a, &out.b}) {
+    side->point.assign(n_points, Vec3{});
+    side->normal.assign(n_points, Vec3{});
+    side->k1.assign(n_points, 0.0);
+    side->k2.assign(n_points, 0.0);
+    side->d1.assign(n_points, Vec3{});
+    side->d2.assign(n_points, Vec3{});
+    side->validity.assign(n_points, CurvatureValidity::NoSheet);
+  }
+
+  tbb::parallel_for(size_t{0}, n_points, [&](size_t n0) {
+    const Vec3 x0 = p.position[n0];
+    out.a.point[n0] = x0 + p.spoke_a[n0];
+    out.b.point[n0] = x0 + p.spoke_b[n0];
+    out.a.normal[n0] = in_big_sheet(p, sheets, n0) ? sm.unit_a[n0] : unit(p.spoke_a[n0]);
+    out.b.normal[n0] = in_big_sheet(p, sheets, n0) ? sm.unit_b[n0] : unit(p.spoke_b[n0]);
+    auto set_both = [&](CurvatureValidity v) { out.a.validity[n0] = out.b.validity[n0] = v; };
+    if (!in_big_sheet(p, sheets, n0)) return set_both(CurvatureValidity::NoSheet);
+    if (p.object_angle[n0] < options.min_object_angle) return set_both(CurvatureValidity::SmallObjectAngle);
+    const Vec3 N = p.normal[n0];
+
+    // Step 2: x1, the same-sheet neighbour whose tangential distance is nearest delta.
+    int32_t x1 = -1;
+    double best = INFINITY, d1 = 0.0;
+    Vec3 t1;
+    buckets.for_each_near(p.voxel[n0], [&](int32_t n) {
+      if (p.sheet[n] != p.sheet[n0] || static_cast<size_t>(n) == n0) return;
+      if (std::abs(dot(p.normal[n], N)) < rs.cos_normal) return;
+      const Vec3 d = p.position[n] - x0;
+      const double normal_part = dot(d, N);
+      if (std::abs(normal_part) > 0.5 * rs.delta) return;
+      const Vec3 tangential = d - N * normal_part;
+      const double length = norm(tangential);
+      if (length < 0.5 * rs.delta || length > 1.5 * rs.delta) return;
+      const double miss = std::abs(length - rs.delta);
+      if (miss < best || (miss == best && n < x1)) best = miss, x1 = n, d1 = length, t1 = tangential;
+    });
+    if (x1 < 0) return set_both(CurvatureValidity::SheetEdge);
+    const Vec3 v1 = t1 * (1.0 / d1);
+    const Vec3 v2 = cross(N, v1);
+
+    // Step 3: U^ at x2 = x0 + delta v2 by Gaussian interpolation of both sides' unit spokes.
+    const Vec3 x2 = x0 + v2 * rs.delta;
+    Vec3 sum_a{}, sum_b{};
+    int32_t support = 0;
+    // Same sheet, and the loose fold test of step 1 only: a test against N0 as tight as x1's
+    // would drop the far half of x2's support on a curved sheet (its normals have turned by
+    // up to (delta + 3 sigma) kappa), biasing U^(x2) towards U^(x0) and kappa towards 0.
+    buckets.for_each_near(p.voxel[n0], [&](int32_t n) {
+      if (p.sheet[n] != p.sheet[n0] || dot(p.normal[n], N) < 0.5) return;
+      const Vec3 d = p.position[n] - x2;
+      const double d2 = dot(d, d);
+      if (d2 > reach2) return;
+      const double w = std::exp(-d2 * inv_two_sigma2);
+      support += w >= 0.1 ? 1 : 0;
+      sum_a += sm.unit_a[n] * w;
+      sum_b += sm.unit_b[n] * w;
+    });
+    if (support < options.min_support_points) return set_both(CurvatureValidity::TooFewNeighbours);
+
+    // Steps 4-7 for one side.
+    auto solve = [&](BoundarySide& side, const Vec3& U0, const Vec3& U1, const Vec3& U2, double r) {
+      const Vec3 D1 = (U1 - U0) * (1.0 / d1);
+      const Vec3 D2 = (U2 - U0) * (1.0 / rs.delta);
+      const double un = dot(U0, N);  // +-sin(theta), away from 0 by min_object_angle
+      auto radial = [&](const Vec3& D) { return -(D - U0 * (dot(D, N) / un)); };
+      const Vec3 s1 = radial(D1), s2 = radial(D2);
+      const double S[2][2] = {{dot(v1, s1), dot(v1, s2)}, {dot(v2, s1), dot(v2, s2)}};
+      // Principal radial curvatures, when real, for the singularity test.
+      const double tr = S[0][0] + S[1][1];
+      const double det = S[0][0] * S[1][1] - S[0][1] * S[1][0];
+      const double disc = 0.25 * tr * tr - det;
+      if (disc >= 0.0) {
+        const double kr_max = 0.5 * tr + std::sqrt(disc);
+        if (1.0 - r * kr_max <= options.min_one_minus_r_kappa) {
+          side.validity[n0] = CurvatureValidity::NearSingular;
+          return;
+        }
+      }
+      // II = -A S (I - r S)^-1 A^-1 in the basis (w1, w2) of the boundary's tangent plane.
+      const Vec3 w1 = unit(v1 - U0 * dot(v1, U0));
+      const Vec3 w2 = cross(U0, w1);
+      const double A[2][2] = {{dot(w1, v1), dot(w1, v2)}, {dot(w2, v1), dot(w2, v2)}};
+      const double M[2][2] = {{1.0 - r * S[0][0], -r * S[0][1]}, {-r * S[1][0], 1.0 - r * S[1][1]}};
+      const double det_m = M[0][0] * M[1][1] - M[0][1] * M[1][0];
+      const double det_a = A[0][0] * A[1][1] - A[0][1] * A[1][0];
+      if (!(std::abs(det_m) > options.min_one_minus_r_kappa * options.min_one_minus_r_kappa) || det_a == 0.0) {
+        side.validity[n0] = CurvatureValidity::NearSingular;
+        return;
+      }
+      const double Mi[2][2] = {{M[1][1] / det_m, -M[0][1] / det_m}, {-M[1][0] / det_m, M[0][0] / det_m}};
+      const double Ai[2][2] = {{A[1][1] / det_a, -A[0][1] / det_a}, {-A[1][0] / det_a, A[0][0] / det_a}};
+      auto mul = [](const double X[2][2], const double Y[2][2], double Z[2][2]) {
+        for (int i = 0; i < 2; ++i) {
+          for (int j = 0; j < 2; ++j) Z[i][j] = X[i][0] * Y[0][j] + X[i][1] * Y[1][j];
+        }
+      };
+      double AS[2][2], ASM[2][2], II[2][2];
+      mul(A, S, AS);
+      mul(AS, Mi, ASM);
+      mul(ASM, Ai, II);
+      const double e = -II[0][0], f = -0.5 * (II[0][1] + II[1][0]), g = -II[1][1];
+      double k1, k2, c, s;
+      symmetric_eigen(e, f, g, k1, k2, c, s);
+      if (std::abs(k1) > 1.0 / rs.h || std::abs(k2) > 1.0 / rs.h) {
+        side.validity[n0] = CurvatureValidity::BelowResolution;
+        return;
+      }
+      side.k1[n0] = k1;
+      side.k2[n0] = k2;
+      side.d1[n0] = w1 * c + w2 * s;
+      side.d2[n0] = cross(U0, side.d1[n0]);
+      side.validity[n0] = CurvatureValidity::Valid;
+    };
+    solve(out.a, sm.unit_a[n0], sm.unit_a[x1], unit(sum_a), sm.r_a[n0]);
+    solve(out.b, sm.unit_b[n0], sm.unit_b[x1], unit(sum_b), sm.r_b[n0]);
+  });
+
+  for (BoundarySide* side : {&out.a, &out.b}) {
+    for (CurvatureValidity v : side->validity) ++side->count[static_cast<size_t>(v)];
+  }
+  return out;
+}
+
+}  // namespace medial

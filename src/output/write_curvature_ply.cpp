@@ -1,0 +1,55 @@
+#include "medial/output/write_curvature_ply.h"
+
+#include <cstring>
+#include <ostream>
+
+#include "medial/errors.h"
+#include "medial/output/atomic_file.h"
+
+namespace medial {
+
+namespace {
+
+template <typename T>
+void put(std::ostream& out, T value) {
+  // The project only targets little-endian machines (x86-64, arm64); PLY says so in its header.
+  char bytes[sizeof(T)];
+  std::memcpy(bytes, &value, sizeof(T));
+  out.write(bytes, sizeof(T));
+}
+
+}  // namespace
+
+void write_curvature_ply(const std::string& path, const TriangleMesh& mesh, const VertexCurvature& c,
+                         const std::vector<CurvatureSource>& source,
+                         const std::vector<std::array<uint8_t, 3>>& colours) {
+  const size_t n = mesh.vertices.size();
+  if (c.size() != n || c.d1.size() != n || c.d2.size() != n || source.size() != n || colours.size() != n) {
+    throw InvalidInputError("write_curvature_ply: the curvature arrays do not match the mesh's vertices");
+  }
+  write_file_atomically(path, [&](std::ostream& out) {
+    out << "ply\nformat binary_little_endian 1.0\n"
+        << "comment medial curvature: principal curvatures k1 >= k2 (convex positive) and directions per vertex\n"
+        << "element vertex " << n << "\n";
+    for (const char* name : {"x", "y", "z", "k1", "k2", "d1x", "d1y", "d1z", "d2x", "d2y", "d2z"}) {
+      out << "property double " << name << "\n";
+    }
+    out << "property uchar source\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+        << "element face " << mesh.triangles.size() << "\nproperty list uchar int vertex_indices\nend_header\n";
+    for (size_t v = 0; v < n; ++v) {
+      const Vec3& p = mesh.vertices[v];
+      for (double x : {p.x, p.y, p.z, c.k1[v], c.k2[v], c.d1[v].x, c.d1[v].y, c.d1[v].z, c.d2[v].x, c.d2[v].y,
+                       c.d2[v].z}) {
+        put(out, x);
+      }
+      put(out, static_cast<uint8_t>(source[v]));
+      out.write(reinterpret_cast<const char*>(colours[v].data()), 3);
+    }
+    for (const auto& t : mesh.triangles) {
+      put(out, uint8_t{3});
+      for (int32_t i : t) put(out, i);
+    }
+  });
+}
+
+}  // namespace medial

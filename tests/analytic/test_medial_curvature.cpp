@@ -1,0 +1,215 @@
+// Boundary curvature from the medial points alone, against closed forms (issue 4, item 7).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <numeric>
+
+#include "analytic/pipeline_fixture.h"
+#include "medial/curvature/map_curvature_to_mesh.h"
+#include "medial/curvature/medial_curvature.h"
+#include "medial/distance/distance_query.h"
+#include "medial/sheets/segment_sheets.h"
+#include "support/analytic_shapes.h"
+
+namespace medial::test {
+namespace {
+
+struct Stats {
+  double mean = 0, stddev = 0;
+  size_t n = 0;
+};
+
+Stats stats(const std::vector<double>& v) {
+  Stats s;
+  s.n = v.size();
+  if (v.empty()) return s;
+  s.mean = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+  double ss = 0;
+  for (double x : v) ss += (x - s.mean) * (x - s.mean);
+  s.stddev = std::sqrt(ss / static_cast<double>(v.size()));
+  return s;
+}
+
+struct CurvatureRun {
+  MedialPoints points;
+  SheetSummary sheets;
+  MedialCurvature curvature;
+  double h = 0;
+};
+
+CurvatureRun run_on(const TriangleMesh& mesh, int resolution, const MedialCurvatureOptions& options = {}) {
+  CurvatureRun run;
+  const DistanceQuery query(mesh);
+  MedialPointsOptions points_options;
+  points_options.resolution = resolution;
+  MedialPointsResult result = find_medial_points(query, points_options);
+  run.h = result.voxel_size;
+  run.points = std::move(result.points);
+  run.sheets = segment_sheets(run.points);
+  run.curvature = medial_curvature(run.points, run.sheets, run.h, options);
+  return run;
+}
+
+// Every valid side of every point: the boundary point, its curvatures and directions.
+struct Sample {
+  Vec3 point, normal, d1, d2;
+  double k1, k2;
+};
+
+std::vector<Sample> valid_samples(const CurvatureRun& run) {
+  std::vector<Sample> out;
+  for (const BoundarySide* side : {&run.curvature.a, &run.curvature.b}) {
+    for (size_t n = 0; n < run.points.size(); ++n) {
+      if (side->validity[n] != CurvatureValidity::Valid) continue;
+      out.push_back({side->point[n], side->normal[n], side->d1[n], side->d2[n], side->k1[n], side->k2[n]});
+    }
+  }
+  return out;
+}
+
+// The directions are unit, tangent to the boundary and orthogonal; k1 >= k2.
+void expect_well_formed(const std::vector<Sample>& samples) {
+  for (const Sample& s : samples) {
+    ASSERT_GE(s.k1, s.k2);
+    ASSERT_NEAR(norm(s.d1), 1.0, 1e-9);
+    ASSERT_NEAR(norm(s.d2), 1.0, 1e-9);
+    ASSERT_NEAR(dot(s.d1, s.d2), 0.0, 1e-9);
+    ASSERT_NEAR(dot(s.d1, s.normal), 0.0, 1e-9);
+    ASSERT_NEAR(dot(cross(s.d1, s.d2), s.normal), 1.0, 1e-9);
+  }
+}
+
+// The paper's Table 2 case: a thick closed cylindrical wall. Outer side (+1/r_out, 0), inner
+// side (0, -1/r_in) in the k1 >= k2 order; the curved direction is circumferential. The
+// paper's mean relative errors were 2.2 % (convex) and 0.4 % (concave); measured here at
+// resolution 96: 0.55 % and 0.10 %. The standard deviations (9 % and 14 %) come from the
+// facets: 256 segments are 1.2 voxels wide, and a facet's spokes are parallel.
+TEST(MedialCurvature, ThickWallOuterConvexInnerConcave) {
+  const double r_in = 0.6, r_out = 1.0, height = 1.2;
+  const TriangleMesh mesh = make_cylindrical_wall(r_in, r_out, height, 256, 24, 4);
+  const CurvatureRun run = run_on(mesh, 96);
+  const auto samples = valid_samples(run);
+  expect_well_formed(samples);
+  std::vector<double> outer_curved, outer_flat, inner_curved, inner_flat, outer_angle, inner_angle;
+  for (const Sample& s : samples) {
+    const double rho = std::hypot(s.point.x, s.point.y);
+    if (s.point.z < 0.3 || s.point.z > height - 0.3) continue;  // away from the caps' sheets
+    const Vec3 circumferential{-s.point.y / rho, s.point.x / rho, 0.0};
+    if (std::abs(rho - r_out) < 0.01) {
+      outer_curved.push_back(s.k1);
+      outer_flat.push_back(s.k2);
+      outer_angle.push_back(std::acos(std::min(1.0, std::abs(dot(s.d1, circumferential)))));
+    } else if (std::abs(rho - r_in) < 0.01) {
+      inner_curved.push_back(s.k2);
+      inner_flat.push_back(s.k1);
+      inner_angle.push_back(std::acos(std::min(1.0, std::abs(dot(s.d2, circumferential)))));
+    }
+  }
+  const Stats oc = stats(outer_curved), of = stats(outer_flat), ic = stats(inner_curved), inf = stats(inner_flat);
+  const Stats oa = stats(outer_angle), ia = stats(inner_angle);
+  const double oc_err = std::abs(oc.mean - 1.0 / r_out) * r_out, ic_err = std::abs(ic.mean + 1.0 / r_in) * r_in;
+  std::cout << "[wall] outer: k1 " << oc.mean << " +- " << oc.stddev << " (true " << 1.0 / r_out << ", rel error "
+            << oc_err << "), k2 " << of.mean << " +- " << of.stddev << " over " << oc.n << " samples; direction "
+            << oa.mean << " rad\n"
+            << "[wall] inner: k2 " << ic.mean << " +- " << ic.stddev << " (true " << -1.0 / r_in << ", rel error "
+            << ic_err << "), k1 " << inf.mean << " +- " << inf.stddev << " over " << ic.n << " samples; direction "
+            << ia.mean << " rad\n";
+  ASSERT_GT(oc.n, 500u);
+  ASSERT_GT(ic.n, 500u);
+  EXPECT_LE(oc_err, 0.022);
+  EXPECT_LE(ic_err, 0.004);
+  EXPECT_LT(std::abs(of.mean) * r_out, 0.05);
+  EXPECT_LT(std::abs(inf.mean) * r_in, 0.05);
+  EXPECT_LT(oa.mean, 0.1);
+  EXPECT_LT(ia.mean, 0.1);
+}
+
+// The medial curvature mapped onto the wall mesh's vertices: the side vertices away from the
+// rims get (+1/r_out, 0) and (0, -1/r_in); every vertex is measured or propagated.
+TEST(MedialCurvature, MappedOntoTheWallMesh) {
+  const double r_in = 0.6, r_out = 1.0, height = 1.2;
+  const TriangleMesh mesh = make_cylindrical_wall(r_in, r_out, height, 256, 24, 4);
+  const CurvatureRun run = run_on(mesh, 96);
+  const MappedCurvature mapped = map_curvature_to_mesh(mesh, run.curvature, run.h);
+  std::vector<double> outer_curved, inner_curved, outer_flat, inner_flat;
+  for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+    const Vec3 p = mesh.vertices[v];
+    if (p.z < 0.3 || p.z > height - 0.3) continue;
+    ASSERT_EQ(mapped.source[v], CurvatureSource::Measured) << "side vertex " << v << " has no medial sample";
+    const double rho = std::hypot(p.x, p.y);
+    if (std::abs(rho - r_out) < 1e-6) outer_curved.push_back(mapped.curvature.k1[v]), outer_flat.push_back(mapped.curvature.k2[v]);
+    if (std::abs(rho - r_in) < 1e-6) inner_curved.push_back(mapped.curvature.k2[v]), inner_flat.push_back(mapped.curvature.k1[v]);
+  }
+  const Stats oc = stats(outer_curved), ic = stats(inner_curved), of = stats(outer_flat), inf = stats(inner_flat);
+  std::cout << "[wall mapped] " << mapped.measured << " measured, " << mapped.propagated << " propagated, "
+            << mapped.unreached << " unreached vertices; outer k1 " << oc.mean << " +- " << oc.stddev << " (" << oc.n
+            << " vertices), inner k2 " << ic.mean << " +- " << ic.stddev << " (" << ic.n << ")\n";
+  EXPECT_EQ(mapped.unreached, 0);
+  EXPECT_LT(std::abs(oc.mean * r_out - 1.0), 0.022);
+  EXPECT_LT(std::abs(ic.mean * r_in + 1.0), 0.01);
+  EXPECT_LT(std::abs(of.mean) * r_out, 0.01);
+  EXPECT_LT(std::abs(inf.mean) * r_in, 0.01);
+  // Averaging samples over 2 voxels smooths the facets' noise.
+  EXPECT_LT(oc.stddev * r_out, 0.1);
+}
+
+// A spherical shell R1 < R2: one medial sphere of radius (R1 + R2)/2 with theta = pi/2; the
+// outer boundary is umbilic convex (+1/R2, +1/R2), the inner umbilic concave (-1/R1, -1/R1).
+TEST(MedialCurvature, SphericalShellOuterConvexInnerConcave) {
+  const double R1 = 0.5, R2 = 1.0;
+  TriangleMesh mesh = make_icosphere(R2, 5);
+  const TriangleMesh inner = make_icosphere(R1, 4);
+  const auto offset = static_cast<int32_t>(mesh.vertices.size());
+  mesh.vertices.insert(mesh.vertices.end(), inner.vertices.begin(), inner.vertices.end());
+  for (const auto& t : inner.triangles) mesh.triangles.push_back({t[0] + offset, t[2] + offset, t[1] + offset});
+  const CurvatureRun run = run_on(mesh, 64);
+  const auto samples = valid_samples(run);
+  expect_well_formed(samples);
+  std::vector<double> outer1, outer2, inner1, inner2;
+  for (const Sample& s : samples) {
+    const double rho = norm(s.point);
+    if (std::abs(rho - R2) < 0.02) outer1.push_back(s.k1), outer2.push_back(s.k2);
+    if (std::abs(rho - R1) < 0.02) inner1.push_back(s.k1), inner2.push_back(s.k2);
+  }
+  const Stats o1 = stats(outer1), o2 = stats(outer2), i1 = stats(inner1), i2 = stats(inner2);
+  std::cout << "[shell] outer k1 " << o1.mean << " +- " << o1.stddev << ", k2 " << o2.mean << " +- " << o2.stddev
+            << " (true " << 1 / R2 << ") over " << o1.n << "; inner k1 " << i1.mean << " +- " << i1.stddev << ", k2 "
+            << i2.mean << " +- " << i2.stddev << " (true " << -1 / R1 << ") over " << i1.n << "\n";
+  ASSERT_GT(o1.n, 1000u);
+  ASSERT_GT(i1.n, 1000u);
+  // At an umbilic the order k1 >= k2 sorts the noise: k1 is biased up and k2 down by about
+  // their spread. The mean curvature is not, and the spread stays small.
+  EXPECT_NEAR(0.5 * (o1.mean + o2.mean) * R2, 1.0, 0.01);
+  EXPECT_NEAR(0.5 * (i1.mean + i2.mean) * R1, -1.0, 0.02);
+  EXPECT_LT((o1.mean - o2.mean) * R2, 0.1);
+  EXPECT_LT((i1.mean - i2.mean) * R1, 0.15);
+}
+
+// Every side is either valid or says why not, and the counts add up; tiny sheets and
+// sheetless points never get a curvature.
+TEST(MedialCurvature, ValidityIsAccountedFor) {
+  const CurvatureRun run = run_on(analytic_case("box").mesh, 48);
+  for (const BoundarySide* side : {&run.curvature.a, &run.curvature.b}) {
+    int64_t total = 0;
+    for (int64_t c : side->count) total += c;
+    EXPECT_EQ(total, static_cast<int64_t>(run.points.size()));
+    for (size_t n = 0; n < run.points.size(); ++n) {
+      if (run.points.sheet[n] < 0 || run.points.sheet[n] >= run.sheets.sheets) {
+        EXPECT_EQ(side->validity[n], CurvatureValidity::NoSheet);
+      }
+      if (side->validity[n] != CurvatureValidity::Valid) {
+        EXPECT_EQ(side->k1[n], 0.0);
+      }
+    }
+  }
+  // The box's faces are flat: every valid curvature is 0 up to rounding.
+  for (const Sample& s : valid_samples(run)) {
+    ASSERT_NEAR(s.k1, 0.0, 1e-9);
+    ASSERT_NEAR(s.k2, 0.0, 1e-9);
+  }
+  EXPECT_GT(run.curvature.a.valid(), static_cast<int64_t>(run.points.size() / 2));
+}
+
+}  // namespace
+}  // namespace medial::test
