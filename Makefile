@@ -21,8 +21,12 @@ demo: build
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
+# Debian's python3 has python3-numpy; another python3 first on PATH (pyenv, conda) may not.
+PYTHON ?= $(shell test -x /usr/bin/python3 && echo /usr/bin/python3 || echo python3)
+
 bench: build
-	python3 bench/table1.py --medial $(BUILD)/medial
+	$(PYTHON) bench/table1.py --medial $(BUILD)/medial
+	$(PYTHON) bench/table2.py --medial $(BUILD)/medial
 
 clean:
 	rm -rf $(BUILD) demo-output

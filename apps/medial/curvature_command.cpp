@@ -107,10 +107,11 @@ int run_curvature(const CurvatureArgs& args) {
   double medial_s = 0.0, map_s = 0.0;
   if (medial_method) {
     t0 = std::chrono::steady_clock::now();
-    medial = medial_curvature(run->result.points, run->sheets, run->result.voxel_size, args.curvature);
+    medial = medial_curvature(run->result.points, run->sheets, run->result.voxel_size, args.curvature,
+                              median_edge_length(mesh));
     medial_s = seconds_since(t0);
     t0 = std::chrono::steady_clock::now();
-    mapped = map_curvature_to_mesh(mesh, *medial, run->result.voxel_size, args.map);
+    mapped = map_curvature_to_mesh(mesh, *medial, args.map);
     map_s = seconds_since(t0);
   }
 
@@ -208,16 +209,19 @@ Command add_curvature_command(CLI::App& parent) {
       ->default_val(args->points_colour)
       ->check(CLI::IsMember({"sheet", "curvature"}));
   app->add_option("--smoothing-sigma", args->curvature.smoothing_sigma,
-                  "sigma of the spoke smoothing, model units [default: smoothing-sigma-rel-voxel x h]")
+                  "sigma of the spoke smoothing, model units [default: the larger of the two terms below]")
       ->check(CLI::PositiveNumber);
   app->add_option("--smoothing-sigma-rel-voxel", args->curvature.smoothing_sigma_rel_voxel,
                   "Default sigma as a multiple of h")
       ->default_val(defaults.smoothing_sigma_rel_voxel);
+  app->add_option("--smoothing-sigma-rel-edge", args->curvature.smoothing_sigma_rel_edge,
+                  "Default sigma at least this x the mesh's median edge length (facets have parallel spokes)")
+      ->default_val(defaults.smoothing_sigma_rel_edge);
   app->add_option("--step-rel-voxel", args->curvature.step_rel_voxel, "delta, the derivative step, as a multiple of h")
       ->default_val(defaults.step_rel_voxel);
-  app->add_option("--map-radius-rel-voxel", args->map.radius_rel_voxel,
-                  "Boundary samples within this x h of a vertex give it its curvature")
-      ->default_val(map_defaults.radius_rel_voxel);
+  app->add_option("--map-radius-rel-sigma", args->map.radius_rel_sigma,
+                  "Boundary samples within this x sigma of a vertex give it its curvature")
+      ->default_val(map_defaults.radius_rel_sigma);
   app->add_option("--max-propagation-rings", args->map.max_propagation_rings,
                   "Vertices no sample reaches take their neighbours' curvature for at most this many rings")
       ->default_val(map_defaults.max_propagation_rings);

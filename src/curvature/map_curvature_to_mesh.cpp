@@ -77,19 +77,22 @@ struct Tensor {
 
 void CurvatureMapOptions::validate() const {
   if (radius && !(*radius > 0.0 && std::isfinite(*radius))) throw InvalidInputError("map radius must be positive");
-  if (!(radius_rel_voxel > 0.0 && radius_rel_voxel <= 64.0)) throw InvalidInputError("radius_rel_voxel must be in (0, 64]");
+  if (!(radius_rel_sigma > 0.0 && radius_rel_sigma <= 64.0)) throw InvalidInputError("radius_rel_sigma must be in (0, 64]");
   if (sigma && !(*sigma > 0.0 && std::isfinite(*sigma))) throw InvalidInputError("map sigma must be positive");
-  if (!(sigma_rel_voxel > 0.0 && sigma_rel_voxel <= 64.0)) throw InvalidInputError("sigma_rel_voxel must be in (0, 64]");
+  if (!(sigma_rel_sigma > 0.0 && sigma_rel_sigma <= 64.0)) throw InvalidInputError("sigma_rel_sigma must be in (0, 64]");
   if (!(min_normal_dot > -1.0 && min_normal_dot < 1.0)) throw InvalidInputError("min_normal_dot must be in (-1, 1)");
   if (max_propagation_rings < 0) throw InvalidInputError("max_propagation_rings must be >= 0");
 }
 
-MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurvature& medial, double h,
+MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurvature& medial,
                                       const CurvatureMapOptions& options) {
   options.validate();
-  if (!(h > 0.0 && std::isfinite(h))) throw InvalidInputError("map_curvature_to_mesh: voxel_size must be positive");
-  const double radius = options.radius ? *options.radius : options.radius_rel_voxel * h;
-  const double sigma = options.sigma ? *options.sigma : options.sigma_rel_voxel * h;
+  const double smoothing = medial.smoothing_sigma;
+  if (!(smoothing > 0.0 && std::isfinite(smoothing))) {
+    throw InvalidInputError("map_curvature_to_mesh: the medial curvature has no smoothing sigma");
+  }
+  const double radius = options.radius ? *options.radius : options.radius_rel_sigma * smoothing;
+  const double sigma = options.sigma ? *options.sigma : options.sigma_rel_sigma * smoothing;
   const size_t n_vertices = mesh.vertices.size();
   const std::vector<Vec3> normals = vertex_normals(mesh);
   const std::vector<TangentFrame> frames = vertex_frames(mesh, normals);

@@ -106,6 +106,9 @@ void MedialCurvatureOptions::validate() const {
   if (!(smoothing_sigma_rel_voxel > 0.0 && smoothing_sigma_rel_voxel <= 16.0)) {
     throw InvalidInputError("smoothing_sigma_rel_voxel must be in (0, 16]");
   }
+  if (!(smoothing_sigma_rel_edge >= 0.0 && smoothing_sigma_rel_edge <= 16.0)) {
+    throw InvalidInputError("smoothing_sigma_rel_edge must be in [0, 16]");
+  }
   if (!(step_rel_voxel >= 1.0 && step_rel_voxel <= 16.0)) throw InvalidInputError("step_rel_voxel must be in [1, 16]");
   if (!(max_normal_angle > 0.0 && max_normal_angle < M_PI / 2)) {
     throw InvalidInputError("curvature max_normal_angle must be in (0, pi/2) radians");
@@ -120,7 +123,7 @@ void MedialCurvatureOptions::validate() const {
 }
 
 MedialCurvature medial_curvature(const MedialPoints& p, const SheetSummary& sheets, double h,
-                                 const MedialCurvatureOptions& options) {
+                                 const MedialCurvatureOptions& options, double median_edge_length) {
   options.validate();
   if (!(h > 0.0 && std::isfinite(h))) throw InvalidInputError("medial_curvature: voxel_size must be positive");
   if (p.sheet.size() != p.size() || p.normal.size() != p.size()) {
@@ -128,7 +131,12 @@ MedialCurvature medial_curvature(const MedialPoints& p, const SheetSummary& shee
   }
   Resolved rs;
   rs.h = h;
-  rs.sigma = options.smoothing_sigma ? *options.smoothing_sigma : options.smoothing_sigma_rel_voxel * h;
+  if (!(median_edge_length >= 0.0 && std::isfinite(median_edge_length))) {
+    throw InvalidInputError("medial_curvature: median_edge_length must be >= 0");
+  }
+  rs.sigma = options.smoothing_sigma ? *options.smoothing_sigma
+                                     : std::max(options.smoothing_sigma_rel_voxel * h,
+                                                options.smoothing_sigma_rel_edge * median_edge_length);
   rs.delta = options.step_rel_voxel * h;
   rs.cos_normal = std::cos(options.max_normal_angle);
   // Every neighbour used lies within 3 sigma of x0, or of x2 = x0 + delta v2 (so within

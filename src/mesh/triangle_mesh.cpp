@@ -45,4 +45,16 @@ BoundingBox bounding_box(const TriangleMesh& mesh) {
   return box;
 }
 
+double median_edge_length(const TriangleMesh& mesh) {
+  std::vector<double> lengths;
+  lengths.reserve(3 * mesh.triangles.size());
+  for (const auto& t : mesh.triangles) {
+    for (int c = 0; c < 3; ++c) lengths.push_back(distance(mesh.vertices[t[c]], mesh.vertices[t[(c + 1) % 3]]));
+  }
+  if (lengths.empty()) return 0.0;
+  const auto middle = lengths.begin() + static_cast<std::ptrdiff_t>(lengths.size() / 2);
+  std::nth_element(lengths.begin(), middle, lengths.end());
+  return *middle;
+}
+
 }  // namespace medial

@@ -47,7 +47,7 @@ CurvatureRun run_on(const TriangleMesh& mesh, int resolution, const MedialCurvat
   run.h = result.voxel_size;
   run.points = std::move(result.points);
   run.sheets = segment_sheets(run.points);
-  run.curvature = medial_curvature(run.points, run.sheets, run.h, options);
+  run.curvature = medial_curvature(run.points, run.sheets, run.h, options, median_edge_length(mesh));
   return run;
 }
 
@@ -131,7 +131,7 @@ TEST(MedialCurvature, MappedOntoTheWallMesh) {
   const double r_in = 0.6, r_out = 1.0, height = 1.2;
   const TriangleMesh mesh = make_cylindrical_wall(r_in, r_out, height, 256, 24, 4);
   const CurvatureRun run = run_on(mesh, 96);
-  const MappedCurvature mapped = map_curvature_to_mesh(mesh, run.curvature, run.h);
+  const MappedCurvature mapped = map_curvature_to_mesh(mesh, run.curvature);
   std::vector<double> outer_curved, inner_curved, outer_flat, inner_flat;
   for (size_t v = 0; v < mesh.vertices.size(); ++v) {
     const Vec3 p = mesh.vertices[v];

@@ -6,6 +6,7 @@
 //    n_b = U^ and tensor II_b = k1 d1 d1^T + k2 d2 d2^T.
 // 2. Each vertex v (normal n_v, Max weights) averages the samples within `radius` whose
 //    normals agree (n_b . n_v > min_normal_dot), weighted by exp(-|b - v|^2 / 2 sigma^2)
+//    (radius and sigma scale with the medial smoothing sigma, which already spans a facet)
 //    (n_b . n_v), each tensor re-expressed in v's frame (trimesh2's proj_curv): "measured".
 // 3. Vertices that no sample reaches take, ring by ring, the point-area-weighted average of
 //    their measured or already filled 1-ring neighbours' tensors: "propagated". A ring only
@@ -25,12 +26,14 @@ namespace medial {
 enum class CurvatureSource : uint8_t { None = 0, Measured = 1, Propagated = 2 };
 
 struct CurvatureMapOptions {
-  // R_map, model units; when unset radius_rel_voxel x h.
+  // R_map, model units; when unset radius_rel_sigma x the medial smoothing sigma (spec 7.2:
+  // 2 h with sigma = h).
   std::optional<double> radius;
-  double radius_rel_voxel = 2.0;
-  // sigma of the Gaussian weight, model units; when unset sigma_rel_voxel x h.
+  double radius_rel_sigma = 2.0;
+  // sigma of the Gaussian weight, model units; when unset sigma_rel_sigma x the medial
+  // smoothing sigma.
   std::optional<double> sigma;
-  double sigma_rel_voxel = 1.0;
+  double sigma_rel_sigma = 1.0;
   // Samples whose normal is not within acos(min_normal_dot) of the vertex normal are ignored
   // (the other side of a thin part). (-1, 1).
   double min_normal_dot = 0.5;
@@ -47,9 +50,8 @@ struct MappedCurvature {
   int64_t samples = 0;                 // valid boundary samples
 };
 
-// `mesh` is the prepared input (outward normals), `voxel_size` the medial grid's h.
-// Deterministic; parallel over vertices.
-MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurvature& medial, double voxel_size,
+// `mesh` is the prepared input (outward normals). Deterministic; parallel over vertices.
+MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurvature& medial,
                                       const CurvatureMapOptions& options = {});
 
 }  // namespace medial

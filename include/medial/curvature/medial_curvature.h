@@ -28,9 +28,14 @@ namespace medial {
 
 struct MedialCurvatureOptions {
   // sigma of the spoke smoothing and of the interpolation at x2, model units; when unset,
-  // smoothing_sigma_rel_voxel x h (the paper's value was lost; spec 13.1 proposes h).
+  // max(smoothing_sigma_rel_voxel x h, smoothing_sigma_rel_edge x the mesh's median edge).
+  // The paper's value was lost (spec 13.1 proposes h). The edge term is ours: a facet's
+  // spokes are parallel, so below the facet size the spoke field is piecewise constant with
+  // point-source fans at the mesh's edges, and a sigma of h on facets 7 voxels wide (mug.off
+  // at 256) gave 8 % and 33 % errors where half an edge gives 0.2 % and 0.04 %.
   std::optional<double> smoothing_sigma;
   double smoothing_sigma_rel_voxel = 1.0;
+  double smoothing_sigma_rel_edge = 0.5;
   // delta, the derivative step, as a multiple of h (spec 13.2). x1 must lie at a tangential
   // distance in [0.5, 1.5] delta and within 0.5 delta of the tangent plane.
   double step_rel_voxel = 2.0;
@@ -80,8 +85,9 @@ struct MedialCurvature {
 };
 
 // `points` and `sheets` as segment_sheets() left them (sheets >= sheets.sheets are tiny);
-// `voxel_size` is h. Parallel over points; deterministic.
+// `voxel_size` is h; `median_edge_length` is the input mesh's (median_edge_length(), model
+// units; 0 leaves only the voxel term). Parallel over points; deterministic.
 MedialCurvature medial_curvature(const MedialPoints& points, const SheetSummary& sheets, double voxel_size,
-                                 const MedialCurvatureOptions& options = {});
+                                 const MedialCurvatureOptions& options = {}, double median_edge_length = 0.0);
 
 }  // namespace medial

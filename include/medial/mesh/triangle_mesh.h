@@ -31,6 +31,10 @@ struct BoundingBox {
   void extend(const Vec3& p);
 };
 
+// Median length of the mesh's edges (each triangle side counted once per triangle), model
+// units; 0 for a mesh without triangles.
+double median_edge_length(const TriangleMesh& mesh);
+
 // Bounding box of the finite vertices that the triangles reference.
 BoundingBox bounding_box(const TriangleMesh& mesh);
 
