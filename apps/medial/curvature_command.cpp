@@ -164,6 +164,8 @@ int run_curvature(const CurvatureArgs& args) {
       report["mesh_curvature"] = {{"measured_vertices", mapped->measured},
                                   {"propagated_vertices", mapped->propagated},
                                   {"unreached_vertices", mapped->unreached},
+                                  {"sphere_cap_vertices", mapped->sphere_cap},
+                                  {"sphere_caps_skipped", mapped->caps_skipped},
                                   {"propagation_rings", mapped->rings}};
       report["compare"] = compare_json(baseline, *mapped, cscale);
       report["times_s"]["medial_curvature"] = medial_s;

@@ -82,6 +82,9 @@ void CurvatureMapOptions::validate() const {
   if (!(sigma_rel_sigma > 0.0 && sigma_rel_sigma <= 64.0)) throw InvalidInputError("sigma_rel_sigma must be in (0, 64]");
   if (!(min_normal_dot > -1.0 && min_normal_dot < 1.0)) throw InvalidInputError("min_normal_dot must be in (-1, 1)");
   if (max_propagation_rings < 0) throw InvalidInputError("max_propagation_rings must be >= 0");
+  if (!(cap_tolerance_rel_sigma >= 0.0 && cap_tolerance_rel_sigma <= 64.0)) {
+    throw InvalidInputError("cap_tolerance_rel_sigma must be in [0, 64]");
+  }
 }
 
 MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurvature& medial,
@@ -177,6 +180,40 @@ MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurv
       out.source[front[f]] = CurvatureSource::Propagated;
     }
     out.rings = ring;
+  }
+
+  // Sphere caps for what is still unreached.
+  std::vector<size_t> unreached;
+  for (size_t v = 0; v < n_vertices; ++v) {
+    if (out.source[v] == CurvatureSource::None && norm(normals[v]) > 0.0) unreached.push_back(v);
+  }
+  const double cap_tolerance = options.cap_tolerance_rel_sigma * smoothing;
+  if (!unreached.empty() && cap_tolerance > 0.0) {
+    if (static_cast<double>(unreached.size()) * static_cast<double>(medial.center.size()) > 2e8) {
+      out.caps_skipped = true;
+    } else {
+      std::vector<int32_t> ball(unreached.size(), -1);
+      tbb::parallel_for(size_t{0}, unreached.size(), [&](size_t u) {
+        const Vec3 p = mesh.vertices[unreached[u]];
+        // The largest ball through v: the maximal inscribed ball at v (smaller balls touching
+        // v from inside say less: their 1/r only bounds the curvature from above).
+        double best_radius = -1.0;
+        for (size_t n = 0; n < medial.center.size(); ++n) {
+          const double gap = std::abs(distance(p, medial.center[n]) - medial.radius[n]);
+          if (gap <= cap_tolerance && medial.radius[n] > best_radius) {
+            best_radius = medial.radius[n];
+            ball[u] = static_cast<int32_t>(n);
+          }
+        }
+      });
+      for (size_t u = 0; u < unreached.size(); ++u) {
+        if (ball[u] < 0) continue;
+        const double k = 1.0 / medial.radius[ball[u]];
+        tensor[unreached[u]] = {k, 0.0, k};
+        out.source[unreached[u]] = CurvatureSource::Measured;
+        ++out.sphere_cap;
+      }
+    }
   }
 
   VertexCurvature& c = out.curvature;

@@ -178,6 +178,8 @@ MedialCurvature medial_curvature(const MedialPoints& p, const SheetSummary& shee
   });
 
   MedialCurvature out;
+  out.center = p.position;
+  out.radius = p.radius;
   out.smoothing_sigma = rs.sigma;
   out.step = rs.delta;
   for (BoundarySide* side : {&out.a, &out.b}) {

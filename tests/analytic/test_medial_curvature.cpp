@@ -154,6 +154,32 @@ TEST(MedialCurvature, MappedOntoTheWallMesh) {
   EXPECT_LT(oc.stddev * r_out, 0.1);
 }
 
+// A sphere: its medial locus is the centre, so no sheet and no radial shape operator. The
+// vertices lie on the medial ball's cap (spec 7.3's option) and get (+1/r, +1/r): convex
+// positive, r the inscribed radius of the faceted sphere.
+TEST(MedialCurvature, SphereGetsItsMedialBallsCurvature) {
+  const double R = 1.0;
+  const TriangleMesh mesh = make_icosphere(R, 4);
+  const CurvatureRun run = run_on(mesh, 32);
+  const MappedCurvature mapped = map_curvature_to_mesh(mesh, run.curvature);
+  std::cout << "[sphere] " << run.points.size() << " medial points, " << run.sheets.sheets << " sheets; "
+            << mapped.measured << " vertices measured (" << mapped.sphere_cap << " on a ball's cap), "
+            << mapped.propagated << " propagated, " << mapped.unreached << " unreached\n";
+  EXPECT_EQ(run.curvature.a.valid() + run.curvature.b.valid(), 0) << "a sphere has no medial sheet";
+  EXPECT_EQ(mapped.unreached, 0);
+  EXPECT_EQ(mapped.sphere_cap, static_cast<int64_t>(mesh.vertices.size()));
+  double worst = 0.0;
+  for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+    worst = std::max({worst, std::abs(mapped.curvature.k1[v] * R - 1.0), std::abs(mapped.curvature.k2[v] * R - 1.0)});
+  }
+  // Bound: some medial point lies within the centre's voxel, half a diagonal from the centre,
+  // so the largest ball has r >= R_in - sqrt(3) h / 2, with R_in >= R (1 - 1e-3) the facets'
+  // distance; k R - 1 <= R / r - 1. Measured 0.011.
+  const double r_min = R * (1.0 - 1e-3) - 0.5 * std::sqrt(3.0) * run.h;
+  std::cout << "[sphere] max |k R - 1| = " << worst << " (bound " << R / r_min - 1.0 << ")\n";
+  EXPECT_LT(worst, R / r_min - 1.0);
+}
+
 // A spherical shell R1 < R2: one medial sphere of radius (R1 + R2)/2 with theta = pi/2; the
 // outer boundary is umbilic convex (+1/R2, +1/R2), the inner umbilic concave (-1/R1, -1/R1).
 TEST(MedialCurvature, SphericalShellOuterConvexInnerConcave) {

@@ -11,6 +11,11 @@
 // 3. Vertices that no sample reaches take, ring by ring, the point-area-weighted average of
 //    their measured or already filled 1-ring neighbours' tensors: "propagated". A ring only
 //    reads the tensors of earlier rings, so the result does not depend on vertex order.
+// 4. A vertex still unreached (a component without any sample: a sphere, whose medial locus
+//    is a point) that lies on medial balls, | |v - x| - r | <= cap_tolerance_rel_sigma x
+//    sigma, gets the largest such ball's curvature (+1/r, +1/r), exact for the union of spheres
+//    (spec 7.3's option), and counts as measured (`sphere_cap`). Brute force over the balls,
+//    skipped (and reported) past 2e8 vertex-ball pairs.
 #pragma once
 
 #include <cstdint>
@@ -39,6 +44,8 @@ struct CurvatureMapOptions {
   double min_normal_dot = 0.5;
   // Propagation stops after this many rings (>= 0); vertices still unreached have source None.
   int32_t max_propagation_rings = 50;
+  // Step 4's tolerance, x the medial smoothing sigma (>= 0; 0 turns step 4 off).
+  double cap_tolerance_rel_sigma = 1.0;
   void validate() const;  // throws InvalidInputError naming the field
 };
 
@@ -47,6 +54,8 @@ struct MappedCurvature {
   std::vector<CurvatureSource> source;  // #V
   int64_t measured = 0, propagated = 0, unreached = 0;
   int32_t rings = 0;                   // propagation rings used
+  int64_t sphere_cap = 0;              // of the measured: on a medial ball's cap (step 4)
+  bool caps_skipped = false;           // step 4 was too large to run
   int64_t samples = 0;                 // valid boundary samples
 };
 

@@ -80,6 +80,8 @@ struct BoundarySide {
 
 struct MedialCurvature {
   BoundarySide a, b;  // a: the +N side (spoke_a), b: the -N side
+  std::vector<Vec3> center;    // the medial balls (x, r), for map_curvature_to_mesh's caps
+  std::vector<double> radius;
   double smoothing_sigma = 0.0;  // resolved, model units
   double step = 0.0;             // delta, model units
 };
