@@ -2,6 +2,7 @@
 // the medial points alone (Damon's radial shape operator), or by Rusinkiewicz's estimator,
 // coloured by curvature class on one scale for both (docs/curvature.md).
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -28,6 +29,7 @@ struct CurvatureArgs {
   std::string points_path;
   std::string method = "medial";
   std::string points_colour = "sheet";
+  std::string derivative = "finite-difference";
   MedialCurvatureOptions curvature;
   CurvatureMapOptions map;
 };
@@ -46,6 +48,7 @@ nlohmann::json compare_json(const VertexCurvature& baseline, const MappedCurvatu
   };
   Acc acc[6];
   for (size_t v = 0; v < baseline.size(); ++v) {
+    if (!std::isfinite(baseline.k1[v]) || !std::isfinite(baseline.k2[v])) continue;  // a vertex without a normal
     Acc& a = acc[static_cast<int>(curvature_class(baseline.k1[v], baseline.k2[v], cscale))];
     ++a.n;
     a.k1 += baseline.k1[v];
@@ -79,7 +82,10 @@ int run_curvature(const CurvatureArgs& args) {
   const auto t_start = std::chrono::steady_clock::now();
   const auto thread_limit = limit_threads(args.medial.threads);
   const bool medial_method = args.method == "medial";
-  args.curvature.validate();
+  MedialCurvatureOptions curvature_options = args.curvature;
+  curvature_options.derivative =
+      args.derivative == "least-squares" ? SpokeDerivative::LeastSquares : SpokeDerivative::FiniteDifference;
+  curvature_options.validate();
   args.map.validate();
   if (!medial_method && !args.points_path.empty()) {
     throw InvalidInputError("--points needs --method medial (the baseline computes no medial points)");
@@ -107,7 +113,7 @@ int run_curvature(const CurvatureArgs& args) {
   double medial_s = 0.0, map_s = 0.0;
   if (medial_method) {
     t0 = std::chrono::steady_clock::now();
-    medial = medial_curvature(run->result.points, run->sheets, run->result.voxel_size, args.curvature,
+    medial = medial_curvature(run->result.points, run->sheets, run->result.voxel_size, curvature_options,
                               median_edge_length(mesh));
     medial_s = seconds_since(t0);
     t0 = std::chrono::steady_clock::now();
@@ -160,6 +166,7 @@ int run_curvature(const CurvatureArgs& args) {
       }
       report["parameters"]["smoothing_sigma"] = medial->smoothing_sigma;
       report["parameters"]["step"] = medial->step;
+      report["parameters"]["derivative"] = args.derivative;
       report["medial_curvature"] = {{"sides", sides}, {"boundary_samples", mapped->samples}};
       report["mesh_curvature"] = {{"measured_vertices", mapped->measured},
                                   {"propagated_vertices", mapped->propagated},
@@ -219,6 +226,11 @@ Command add_curvature_command(CLI::App& parent) {
   app->add_option("--smoothing-sigma-rel-edge", args->curvature.smoothing_sigma_rel_edge,
                   "Default sigma at least this x the mesh's median edge length (facets have parallel spokes)")
       ->default_val(defaults.smoothing_sigma_rel_edge);
+  app->add_option("--derivative", args->derivative,
+                  "dU/dv from one neighbour and one interpolated point (finite-difference, the paper) or a "
+                  "weighted fit over all neighbours (least-squares: half the spread, ~1 % bias on the test wall)")
+      ->default_val(args->derivative)
+      ->check(CLI::IsMember({"finite-difference", "least-squares"}));
   app->add_option("--step-rel-voxel", args->curvature.step_rel_voxel, "delta, the derivative step, as a multiple of h")
       ->default_val(defaults.step_rel_voxel);
   app->add_option("--map-radius-rel-sigma", args->map.radius_rel_sigma,

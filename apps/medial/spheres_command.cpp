@@ -7,6 +7,7 @@
 #include <string>
 
 #include "cli_support.h"
+#include "medial/errors.h"
 #include "medial/output/atomic_file.h"
 #include "medial/output/write_mesh.h"
 #include "medial/output/write_points_ply.h"
@@ -123,6 +124,16 @@ int run_spheres(const SpheresArgs& args) {
                              : args.union_resolution ? longest / *args.union_resolution
                                                      : kDefaultUnionVoxelRelMedial * run.result.voxel_size;
 
+  // Simplification's coverage grid is dense over the balls' box (inside the mesh's): refuse a
+  // grid too fine for memory before the union's work.
+  if (args.simplify) {
+    const Vec3 e = run.query->bbox().extent();
+    const double cells = (e.x / union_voxel + 2.0) * (e.y / union_voxel + 2.0) * (e.z / union_voxel + 2.0);
+    if (cells > static_cast<double>(int64_t{1} << 28)) {
+      throw InvalidInputError("--simplify: a union voxel of " + std::to_string(union_voxel) +
+                              " gives a coverage grid of more than 2^28 cells; use a coarser --union-resolution");
+    }
+  }
   ProgressLine progress(args.medial.quiet);
   const int64_t steps = args.simplify ? 3 : 1;
   progress.update("union of spheres", 0, steps);

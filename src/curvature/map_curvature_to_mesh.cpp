@@ -160,6 +160,7 @@ MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurv
     }
     if (front.empty()) break;
     std::vector<Tensor> filled(front.size());
+    std::vector<uint8_t> assigned(front.size(), 0);
     tbb::parallel_for(size_t{0}, front.size(), [&](size_t f) {
       const size_t v = front[f];
       Tensor sum;
@@ -173,46 +174,68 @@ MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurv
         sum.kv += w * t[2];
         total += w;
       }
-      if (total > 0.0) filled[f] = {sum.ku / total, sum.kuv / total, sum.kv / total};
+      if (total > 0.0) {
+        filled[f] = {sum.ku / total, sum.kuv / total, sum.kv / total};
+        assigned[f] = 1;
+      }
     });
     for (size_t f = 0; f < front.size(); ++f) {
+      if (!assigned[f]) continue;  // neighbours of zero area only: leave it
       tensor[front[f]] = filled[f];
       out.source[front[f]] = CurvatureSource::Propagated;
     }
     out.rings = ring;
   }
 
-  // Sphere caps for what is still unreached.
-  std::vector<size_t> unreached;
-  for (size_t v = 0; v < n_vertices; ++v) {
-    if (out.source[v] == CurvatureSource::None && norm(normals[v]) > 0.0) unreached.push_back(v);
-  }
+  // Sphere caps: a connected component of the mesh without any measured or propagated vertex
+  // (so no sample anywhere on it) whose vertices all lie on one medial ball.
   const double cap_tolerance = options.cap_tolerance_rel_sigma * smoothing;
-  if (!unreached.empty() && cap_tolerance > 0.0) {
-    if (static_cast<double>(unreached.size()) * static_cast<double>(medial.center.size()) > 2e8) {
-      out.caps_skipped = true;
-    } else {
-      std::vector<int32_t> ball(unreached.size(), -1);
-      tbb::parallel_for(size_t{0}, unreached.size(), [&](size_t u) {
-        const Vec3 p = mesh.vertices[unreached[u]];
-        // The largest ball through v: the maximal inscribed ball at v (smaller balls touching
-        // v from inside say less: their 1/r only bounds the curvature from above).
-        double best_radius = -1.0;
-        for (size_t n = 0; n < medial.center.size(); ++n) {
-          const double gap = std::abs(distance(p, medial.center[n]) - medial.radius[n]);
-          if (gap <= cap_tolerance && medial.radius[n] > best_radius) {
-            best_radius = medial.radius[n];
-            ball[u] = static_cast<int32_t>(n);
-          }
+  std::vector<int32_t> component(n_vertices, -1);
+  for (size_t seed = 0; seed < n_vertices && cap_tolerance > 0.0; ++seed) {
+    if (component[seed] >= 0) continue;
+    std::vector<size_t> members{seed};
+    component[seed] = static_cast<int32_t>(seed);
+    bool reached = false;
+    for (size_t k = 0; k < members.size(); ++k) {
+      const size_t v = members[k];
+      reached = reached || out.source[v] != CurvatureSource::None;
+      for (int32_t u : neighbours[v]) {
+        if (component[u] < 0) {
+          component[u] = static_cast<int32_t>(seed);
+          members.push_back(static_cast<size_t>(u));
         }
-      });
-      for (size_t u = 0; u < unreached.size(); ++u) {
-        if (ball[u] < 0) continue;
-        const double k = 1.0 / medial.radius[ball[u]];
-        tensor[unreached[u]] = {k, 0.0, k};
-        out.source[unreached[u]] = CurvatureSource::Measured;
-        ++out.sphere_cap;
       }
+    }
+    if (reached) continue;
+    if (static_cast<double>(members.size()) * static_cast<double>(medial.center.size()) > 2e8) {
+      out.caps_skipped = true;
+      continue;
+    }
+    // The ball that fits the whole component best (smallest worst gap; ties: larger r).
+    const auto n_balls = medial.center.size();
+    std::vector<double> worst_gap(n_balls, 0.0);
+    tbb::parallel_for(size_t{0}, n_balls, [&](size_t n) {
+      double worst = 0.0;
+      for (size_t v : members) {
+        worst = std::max(worst, std::abs(distance(mesh.vertices[v], medial.center[n]) - medial.radius[n]));
+      }
+      worst_gap[n] = worst;
+    });
+    int32_t ball = -1;
+    for (size_t n = 0; n < n_balls; ++n) {
+      if (worst_gap[n] > cap_tolerance) continue;
+      if (ball < 0 || worst_gap[n] < worst_gap[ball] ||
+          (worst_gap[n] == worst_gap[ball] && medial.radius[n] > medial.radius[ball])) {
+        ball = static_cast<int32_t>(n);
+      }
+    }
+    if (ball < 0) continue;
+    const double k = 1.0 / medial.radius[ball];
+    for (size_t v : members) {
+      if (norm(normals[v]) == 0.0) continue;
+      tensor[v] = {k, 0.0, k};
+      out.source[v] = CurvatureSource::Measured;
+      ++out.sphere_cap;
     }
   }
 

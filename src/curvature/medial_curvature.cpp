@@ -109,6 +109,9 @@ void MedialCurvatureOptions::validate() const {
   if (!(smoothing_sigma_rel_edge >= 0.0 && smoothing_sigma_rel_edge <= 16.0)) {
     throw InvalidInputError("smoothing_sigma_rel_edge must be in [0, 16]");
   }
+  if (!(smoothing_sigma_max_rel_voxel >= 1.0 && smoothing_sigma_max_rel_voxel <= 64.0)) {
+    throw InvalidInputError("smoothing_sigma_max_rel_voxel must be in [1, 64]");
+  }
   if (!(step_rel_voxel >= 1.0 && step_rel_voxel <= 16.0)) throw InvalidInputError("step_rel_voxel must be in [1, 16]");
   if (!(max_normal_angle > 0.0 && max_normal_angle < M_PI / 2)) {
     throw InvalidInputError("curvature max_normal_angle must be in (0, pi/2) radians");
@@ -136,13 +139,17 @@ MedialCurvature medial_curvature(const MedialPoints& p, const SheetSummary& shee
   }
   rs.sigma = options.smoothing_sigma ? *options.smoothing_sigma
                                      : std::max(options.smoothing_sigma_rel_voxel * h,
-                                                options.smoothing_sigma_rel_edge * median_edge_length);
+                                                std::min(options.smoothing_sigma_rel_edge * median_edge_length,
+                                                         options.smoothing_sigma_max_rel_voxel * h));
   rs.delta = options.step_rel_voxel * h;
   rs.cos_normal = std::cos(options.max_normal_angle);
   // Every neighbour used lies within 3 sigma of x0, or of x2 = x0 + delta v2 (so within
   // delta + 3 sigma of x0), or is x1 (within 1.6 delta): the buckets must reach that far.
   // A point in voxel v is within h sqrt(3) / 2 of v's centre, hence the extra voxel.
   const double reach = std::max(rs.delta + 3.0 * rs.sigma, 1.6 * rs.delta);
+  if (!(reach / h < 4096.0)) {
+    throw InvalidInputError("medial_curvature: sigma and delta must stay below 1000 voxels");
+  }
   const auto bucket = static_cast<int32_t>(std::ceil(reach / h)) + 1;
   const size_t n_points = p.size();
   const PointBuckets buckets(p, bucket);
@@ -203,49 +210,96 @@ MedialCurvature medial_curvature(const MedialPoints& p, const SheetSummary& shee
     if (p.object_angle[n0] < options.min_object_angle) return set_both(CurvatureValidity::SmallObjectAngle);
     const Vec3 N = p.normal[n0];
 
-    // Step 2: x1, the same-sheet neighbour whose tangential distance is nearest delta.
-    int32_t x1 = -1;
-    double best = INFINITY, d1 = 0.0;
-    Vec3 t1;
-    buckets.for_each_near(p.voxel[n0], [&](int32_t n) {
-      if (p.sheet[n] != p.sheet[n0] || static_cast<size_t>(n) == n0) return;
-      if (std::abs(dot(p.normal[n], N)) < rs.cos_normal) return;
-      const Vec3 d = p.position[n] - x0;
-      const double normal_part = dot(d, N);
-      if (std::abs(normal_part) > 0.5 * rs.delta) return;
-      const Vec3 tangential = d - N * normal_part;
-      const double length = norm(tangential);
-      if (length < 0.5 * rs.delta || length > 1.5 * rs.delta) return;
-      const double miss = std::abs(length - rs.delta);
-      if (miss < best || (miss == best && n < x1)) best = miss, x1 = n, d1 = length, t1 = tangential;
-    });
-    if (x1 < 0) return set_both(CurvatureValidity::SheetEdge);
-    const Vec3 v1 = t1 * (1.0 / d1);
-    const Vec3 v2 = cross(N, v1);
+    Vec3 v1, v2, D1a, D2a, D1b, D2b;
+    if (options.derivative == SpokeDerivative::FiniteDifference) {
+      // Step 2: x1, the same-sheet neighbour whose tangential distance is nearest delta.
+      int32_t x1 = -1;
+      double best = INFINITY, d1 = 0.0;
+      Vec3 t1;
+      buckets.for_each_near(p.voxel[n0], [&](int32_t n) {
+        if (p.sheet[n] != p.sheet[n0] || static_cast<size_t>(n) == n0) return;
+        if (std::abs(dot(p.normal[n], N)) < rs.cos_normal) return;
+        const Vec3 d = p.position[n] - x0;
+        const double normal_part = dot(d, N);
+        if (std::abs(normal_part) > 0.5 * rs.delta) return;
+        const Vec3 tangential = d - N * normal_part;
+        const double length = norm(tangential);
+        if (length < 0.5 * rs.delta || length > 1.5 * rs.delta) return;
+        const double miss = std::abs(length - rs.delta);
+        if (miss < best || (miss == best && n < x1)) best = miss, x1 = n, d1 = length, t1 = tangential;
+      });
+      if (x1 < 0) return set_both(CurvatureValidity::SheetEdge);
+      const Vec3 v1_fd = t1 * (1.0 / d1);
+      const Vec3 v2_fd = cross(N, v1_fd);
 
-    // Step 3: U^ at x2 = x0 + delta v2 by Gaussian interpolation of both sides' unit spokes.
-    const Vec3 x2 = x0 + v2 * rs.delta;
-    Vec3 sum_a{}, sum_b{};
-    int32_t support = 0;
-    // Same sheet, and the loose fold test of step 1 only: a test against N0 as tight as x1's
-    // would drop the far half of x2's support on a curved sheet (its normals have turned by
-    // up to (delta + 3 sigma) kappa), biasing U^(x2) towards U^(x0) and kappa towards 0.
-    buckets.for_each_near(p.voxel[n0], [&](int32_t n) {
-      if (p.sheet[n] != p.sheet[n0] || dot(p.normal[n], N) < 0.5) return;
-      const Vec3 d = p.position[n] - x2;
-      const double d2 = dot(d, d);
-      if (d2 > reach2) return;
-      const double w = std::exp(-d2 * inv_two_sigma2);
-      support += w >= 0.1 ? 1 : 0;
-      sum_a += sm.unit_a[n] * w;
-      sum_b += sm.unit_b[n] * w;
-    });
-    if (support < options.min_support_points) return set_both(CurvatureValidity::TooFewNeighbours);
+      // Step 3: U^ at x2 = x0 + delta v2 by Gaussian interpolation of both sides' unit spokes.
+      const Vec3 x2 = x0 + v2_fd * rs.delta;
+      Vec3 sum_a{}, sum_b{};
+      int32_t support = 0;
+      // Same sheet, and the loose fold test of step 1 only: a test against N0 as tight as x1's
+      // would drop the far half of x2's support on a curved sheet (its normals have turned by
+      // up to (delta + 3 sigma) kappa), biasing U^(x2) towards U^(x0) and kappa towards 0.
+      buckets.for_each_near(p.voxel[n0], [&](int32_t n) {
+        if (p.sheet[n] != p.sheet[n0] || dot(p.normal[n], N) < 0.5) return;
+        const Vec3 d = p.position[n] - x2;
+        const double d2 = dot(d, d);
+        if (d2 > reach2) return;
+        const double w = std::exp(-d2 * inv_two_sigma2);
+        support += w >= 0.1 ? 1 : 0;
+        sum_a += sm.unit_a[n] * w;
+        sum_b += sm.unit_b[n] * w;
+      });
+      if (support < options.min_support_points) return set_both(CurvatureValidity::TooFewNeighbours);
+      v1 = v1_fd;
+      v2 = v2_fd;
+      D1a = (sm.unit_a[x1] - sm.unit_a[n0]) * (1.0 / d1);
+      D1b = (sm.unit_b[x1] - sm.unit_b[n0]) * (1.0 / d1);
+      D2a = (unit(sum_a) - sm.unit_a[n0]) * (1.0 / rs.delta);
+      D2b = (unit(sum_b) - sm.unit_b[n0]) * (1.0 / rs.delta);
+    } else {
+      // Weighted least squares over the same-sheet neighbours within 3 sigma (folds
+      // excluded): U^(x) - U^(x0) ~ [D1 D2] (t1, t2), t the tangential coordinates of x - x0
+      // in (v1, v2). Uses every neighbour instead of one point and one interpolated point.
+      const Vec3 axis = std::abs(N.x) < 0.6 ? Vec3{1, 0, 0} : std::abs(N.y) < 0.6 ? Vec3{0, 1, 0} : Vec3{0, 0, 1};
+      v1 = unit(axis - N * dot(axis, N));
+      v2 = cross(N, v1);
+      double m11 = 0, m12 = 0, m22 = 0;
+      Vec3 ra1{}, ra2{}, rb1{}, rb2{};
+      int32_t support = 0;
+      buckets.for_each_near(p.voxel[n0], [&](int32_t n) {
+        if (p.sheet[n] != p.sheet[n0] || static_cast<size_t>(n) == n0 || dot(p.normal[n], N) < 0.5) return;
+        const Vec3 d = p.position[n] - x0;
+        const double d2 = dot(d, d);
+        if (d2 > reach2) return;
+        const double w = std::exp(-d2 * inv_two_sigma2);
+        support += w >= 0.1 ? 1 : 0;
+        const double t1 = dot(d, v1), t2 = dot(d, v2);
+        m11 += w * t1 * t1;
+        m12 += w * t1 * t2;
+        m22 += w * t2 * t2;
+        const Vec3 da = (sm.unit_a[n] - sm.unit_a[n0]) * w, db = (sm.unit_b[n] - sm.unit_b[n0]) * w;
+        ra1 += da * t1;
+        ra2 += da * t2;
+        rb1 += db * t1;
+        rb2 += db * t2;
+      });
+      const double det = m11 * m22 - m12 * m12;
+      const double half_trace = 0.5 * (m11 + m22);
+      // Neighbours spread in both tangent directions: the smaller eigenvalue of M at least a
+      // tenth of the mean (an edge of the sheet leaves them on one side).
+      if (support < options.min_support_points || !(det > 0.1 * half_trace * half_trace)) {
+        return set_both(CurvatureValidity::SheetEdge);
+      }
+      // [D1 D2] = R M^-1.
+      const double i11 = m22 / det, i12 = -m12 / det, i22 = m11 / det;
+      D1a = ra1 * i11 + ra2 * i12;
+      D2a = ra1 * i12 + ra2 * i22;
+      D1b = rb1 * i11 + rb2 * i12;
+      D2b = rb1 * i12 + rb2 * i22;
+    }
 
     // Steps 4-7 for one side.
-    auto solve = [&](BoundarySide& side, const Vec3& U0, const Vec3& U1, const Vec3& U2, double r) {
-      const Vec3 D1 = (U1 - U0) * (1.0 / d1);
-      const Vec3 D2 = (U2 - U0) * (1.0 / rs.delta);
+    auto solve = [&](BoundarySide& side, const Vec3& U0, const Vec3& D1, const Vec3& D2, double r) {
       const double un = dot(U0, N);  // +-sin(theta), away from 0 by min_object_angle
       auto radial = [&](const Vec3& D) { return -(D - U0 * (dot(D, N) / un)); };
       const Vec3 s1 = radial(D1), s2 = radial(D2);
@@ -296,8 +350,8 @@ MedialCurvature medial_curvature(const MedialPoints& p, const SheetSummary& shee
       side.d2[n0] = cross(U0, side.d1[n0]);
       side.validity[n0] = CurvatureValidity::Valid;
     };
-    solve(out.a, sm.unit_a[n0], sm.unit_a[x1], unit(sum_a), sm.r_a[n0]);
-    solve(out.b, sm.unit_b[n0], sm.unit_b[x1], unit(sum_b), sm.r_b[n0]);
+    solve(out.a, sm.unit_a[n0], D1a, D2a, sm.r_a[n0]);
+    solve(out.b, sm.unit_b[n0], D1b, D2b, sm.r_b[n0]);
   });
 
   for (BoundarySide* side : {&out.a, &out.b}) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <iomanip>
+#include <locale>
 
 #include "medial/output/atomic_file.h"
 
@@ -20,6 +21,7 @@ void write_spheres(std::ostream& out, const MedialPoints& points, const std::vec
   size_t count = 0;
   for (size_t n = 0; n < points.size(); ++n) count += kept(n) ? 1 : 0;
   const std::streamsize old_precision = out.precision();
+  const std::locale old_locale = out.imbue(std::locale::classic());  // '.' decimals whatever the global locale
   out << std::setprecision(17);
   if (format == SphereFormat::Ma) {
     out << count << " 0 0\n";
@@ -33,6 +35,7 @@ void write_spheres(std::ostream& out, const MedialPoints& points, const std::vec
     out << prefix << x.x << ' ' << x.y << ' ' << x.z << ' ' << points.radius[n] << '\n';
   }
   out.precision(old_precision);
+  out.imbue(old_locale);
 }
 
 void write_spheres(const std::string& path, const MedialPoints& points, const std::vector<uint8_t>& mask,

@@ -34,6 +34,11 @@
 
 namespace medial {
 
+namespace {
+// About 10 minutes of rasterization on 2 cores (1e9 visits take about 15 s).
+constexpr double kMaxVoxelVisits = 4e10;
+}  // namespace
+
 struct SphereUnion::Impl {
   openvdb::FloatGrid::Ptr grid;  // narrow-band SDF, model units, negative inside
   double voxel_size = 0.0;
@@ -293,6 +298,16 @@ SphereUnion::SphereUnion(const std::vector<Sphere>& spheres, const Options& opti
   }
   u.rasterized = static_cast<int64_t>(kept.size());
   if (kept.empty()) return;
+  // ParticlesToLevelSet visits every voxel of every ball's cube (interior included): refuse a
+  // grid so fine that this would take hours or exhaust memory, rather than appear to hang.
+  double visits = 0.0;
+  for (const Sphere& s : kept) visits += std::pow(2.0 * (s.radius * inv_dx + options.half_width_voxels), 3.0);
+  if (visits > kMaxVoxelVisits) {
+    std::ostringstream msg;
+    msg << "SphereUnion: voxel size " << options.voxel_size << " is too fine for these " << kept.size()
+        << " balls (" << visits << " voxel visits, limit " << kMaxVoxelVisits << "); use a coarser union grid";
+    throw InvalidInputError(msg.str());
+  }
 
   openvdb::tools::ParticlesToLevelSet<openvdb::FloatGrid> raster(*u.grid);
   raster.setRmin(0.0);  // already filtered above

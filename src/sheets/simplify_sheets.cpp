@@ -29,7 +29,7 @@ struct Run {
   int32_t i0, i1;
 };
 
-constexpr int64_t kMaxCells = int64_t{1} << 31;
+constexpr int64_t kMaxCells = int64_t{1} << 28;  // 2 GiB of cov and id sums
 
 CoverageGrid make_grid(const MedialPoints& points, double g) {
   CoverageGrid grid;
@@ -48,7 +48,7 @@ CoverageGrid make_grid(const MedialPoints& points, double g) {
   grid.ny = count(hi.y - lo.y);
   grid.nz = count(hi.z - lo.z);
   if (grid.nx > kMaxCells / grid.ny / grid.nz) {
-    throw InvalidInputError("the coverage grid's voxel size " + std::to_string(g) + " gives more than 2^31 cells");
+    throw InvalidInputError("the coverage grid's voxel size " + std::to_string(g) + " gives more than 2^28 cells");
   }
   return grid;
 }
@@ -191,6 +191,9 @@ SimplifyResult simplify_sheets(const MedialPoints& points, const SimplifyOptions
     const int32_t p = -negative_id;
     heap.pop();
     if (removed[p] || vu != unique[p]) continue;
+    // A part whose balls contain no cell centre is below the grid's resolution: the measure
+    // cannot see what removing it loses, so it stays.
+    if (runs[p].empty()) continue;
     if (result.lost_cells + vu > budget) break;  // every other part would lose at least vu
     removed[p] = 1;
     result.lost_cells += vu;
@@ -219,6 +222,7 @@ SimplifyResult simplify_sheets(const MedialPoints& points, const SimplifyOptions
 }
 
 MedialPoints kept_points(const MedialPoints& points, const std::vector<uint8_t>& keep) {
+  if (keep.size() != points.size()) throw InvalidInputError("kept_points: the mask does not match the points");
   MedialPoints out;
   auto filter = [&](const auto& from, auto& to) {
     if (from.size() != points.size()) return;  // an array not filled yet stays empty

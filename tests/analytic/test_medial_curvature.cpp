@@ -154,6 +154,36 @@ TEST(MedialCurvature, MappedOntoTheWallMesh) {
   EXPECT_LT(oc.stddev * r_out, 0.1);
 }
 
+// The least-squares derivative (an option) against the paper's finite differences on the same
+// points of the thick wall: about half the spread, at the price of a bias of about 1 %
+// (measured at resolution 96: outer 0.9907 +- 0.053 vs 0.9943 +- 0.081; inner -1.6469 +- 0.123
+// vs -1.6618 +- 0.205).
+TEST(MedialCurvature, LeastSquaresDerivativeHalvesTheSpread) {
+  const double r_in = 0.6, r_out = 1.0, height = 1.2;
+  const TriangleMesh mesh = make_cylindrical_wall(r_in, r_out, height, 256, 24, 4);
+  CurvatureRun run = run_on(mesh, 64);
+  MedialCurvatureOptions lsq;
+  lsq.derivative = SpokeDerivative::LeastSquares;
+  const MedialCurvature fd = run.curvature;
+  const MedialCurvature ls = medial_curvature(run.points, run.sheets, run.h, lsq, median_edge_length(mesh));
+  auto outer = [&](const MedialCurvature& c) {
+    run.curvature = c;
+    std::vector<double> k;
+    for (const Sample& s : valid_samples(run)) {
+      if (s.point.z > 0.3 && s.point.z < height - 0.3 && std::abs(std::hypot(s.point.x, s.point.y) - r_out) < 0.01) {
+        k.push_back(s.k1);
+      }
+    }
+    return stats(k);
+  };
+  const Stats f = outer(fd), l = outer(ls);
+  std::cout << "[wall derivative] outer k1: finite differences " << f.mean << " +- " << f.stddev << " (" << f.n
+            << "), least squares " << l.mean << " +- " << l.stddev << " (" << l.n << ")\n";
+  ASSERT_GT(l.n, 500u);
+  EXPECT_LT(l.stddev, 0.75 * f.stddev);
+  EXPECT_LT(std::abs(l.mean * r_out - 1.0), 0.02);
+}
+
 // A sphere: its medial locus is the centre, so no sheet and no radial shape operator. The
 // vertices lie on the medial ball's cap (spec 7.3's option) and get (+1/r, +1/r): convex
 // positive, r the inscribed radius of the faceted sphere.
@@ -178,6 +208,19 @@ TEST(MedialCurvature, SphereGetsItsMedialBallsCurvature) {
   const double r_min = R * (1.0 - 1e-3) - 0.5 * std::sqrt(3.0) * run.h;
   std::cout << "[sphere] max |k R - 1| = " << worst << " (bound " << R / r_min - 1.0 << ")\n";
   EXPECT_LT(worst, R / r_min - 1.0);
+}
+
+// Without any valid sample, a mesh that is not a sphere gets no curvature at all: the cap rule
+// needs one ball that fits the whole component, and a box's vertices fit none.
+TEST(MedialCurvature, NoSamplesMeansNoCurvatureRatherThanAGuess) {
+  CurvatureRun run = run_on(analytic_case("box").mesh, 32);
+  for (BoundarySide* side : {&run.curvature.a, &run.curvature.b}) {
+    side->validity.assign(side->validity.size(), CurvatureValidity::NoSheet);
+  }
+  const MappedCurvature mapped = map_curvature_to_mesh(analytic_case("box").mesh, run.curvature);
+  EXPECT_EQ(mapped.samples, 0);
+  EXPECT_EQ(mapped.sphere_cap, 0);
+  EXPECT_EQ(mapped.unreached, static_cast<int64_t>(analytic_case("box").mesh.vertices.size()));
 }
 
 // A spherical shell R1 < R2: one medial sphere of radius (R1 + R2)/2 with theta = pi/2; the

@@ -134,6 +134,21 @@ TEST(SimplifySheets, RemovesRedundantSheetsAndKeepsNecessaryOnes) {
   EXPECT_EQ(more.removed_sheets, (std::vector<int32_t>{1, 2}));
 }
 
+// A sheet whose balls contain no cell centre is finer than the grid: its loss cannot be
+// measured, so it is kept (not removed "for free"); with no covered cell nothing goes.
+TEST(SimplifySheets, KeepsSheetsFinerThanTheGrid) {
+  const MedialPoints p = balls({{0, 0, 0}, {3, 0, 0}}, {1.0, 0.01}, {0, 1});
+  SimplifyOptions options;
+  options.voxel_size = 0.1;
+  options.max_volume_loss = 0.5;
+  const SimplifyResult s = simplify_sheets(p, options);
+  EXPECT_EQ(s.keep, (std::vector<uint8_t>{1, 1}));
+  options.voxel_size = 10.0;  // no cell centre in any ball
+  const SimplifyResult none = simplify_sheets(p, options);
+  EXPECT_EQ(none.union_cells, 0);
+  EXPECT_EQ(none.points_after, 2);
+}
+
 TEST(SimplifySheets, RejectsBadOptionsAndUnsegmentedPoints) {
   MedialPoints p = balls({{0, 0, 0}}, {1.0}, {0});
   SimplifyOptions options;

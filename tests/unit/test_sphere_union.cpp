@@ -359,5 +359,12 @@ TEST(SphereUnion, MeasureCapOutsideACube) {
   EXPECT_LT(fine_error, 0.5 * outside_error);
 }
 
+// A grid so fine that rasterizing would take hours is refused with a clear error, not run.
+TEST(SphereUnion, RefusesAGridTooFineForItsBalls) {
+  SphereUnion::Options options;
+  options.voxel_size = 1e-4;
+  EXPECT_THROW(SphereUnion({{Vec3{0, 0, 0}, 1.0}}, options), InvalidInputError);
+}
+
 }  // namespace
 }  // namespace medial

@@ -11,11 +11,11 @@
 // 3. Vertices that no sample reaches take, ring by ring, the point-area-weighted average of
 //    their measured or already filled 1-ring neighbours' tensors: "propagated". A ring only
 //    reads the tensors of earlier rings, so the result does not depend on vertex order.
-// 4. A vertex still unreached (a component without any sample: a sphere, whose medial locus
-//    is a point) that lies on medial balls, | |v - x| - r | <= cap_tolerance_rel_sigma x
-//    sigma, gets the largest such ball's curvature (+1/r, +1/r), exact for the union of spheres
-//    (spec 7.3's option), and counts as measured (`sphere_cap`). Brute force over the balls,
-//    skipped (and reported) past 2e8 vertex-ball pairs.
+// 4. A connected component of the mesh that no sample reaches at all (a sphere, whose medial
+//    locus is its centre) and whose vertices all lie on one medial ball, within
+//    cap_tolerance_rel_sigma x sigma of its sphere, gets that ball's curvature (+1/r, +1/r),
+//    exact for the union of spheres (spec 7.3's option); it counts as measured (`sphere_cap`).
+//    Brute force over the balls, skipped (and reported) past 2e8 vertex-ball pairs.
 #pragma once
 
 #include <cstdint>

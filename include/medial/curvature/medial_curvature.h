@@ -26,9 +26,18 @@
 
 namespace medial {
 
+// How dU^/dv is estimated at x0.
+enum class SpokeDerivative : uint8_t {
+  FiniteDifference = 0,  // the paper: x1, a neighbour ~delta away, and x2 = x0 + delta v2 (spec 6.2.2-3)
+  LeastSquares,          // ours: a Gaussian-weighted linear fit over every neighbour within 3 sigma
+};
+
 struct MedialCurvatureOptions {
+  SpokeDerivative derivative = SpokeDerivative::FiniteDifference;
   // sigma of the spoke smoothing and of the interpolation at x2, model units; when unset,
-  // max(smoothing_sigma_rel_voxel x h, smoothing_sigma_rel_edge x the mesh's median edge).
+  // max(smoothing_sigma_rel_voxel x h, min(smoothing_sigma_rel_edge x the mesh's median edge,
+  // smoothing_sigma_max_rel_voxel x h)): the edge term is capped, since on a low-poly mesh
+  // half an edge can be half the model (the cost grows with sigma^3).
   // The paper's value was lost (spec 13.1 proposes h). The edge term is ours: a facet's
   // spokes are parallel, so below the facet size the spoke field is piecewise constant with
   // point-source fans at the mesh's edges, and a sigma of h on facets 7 voxels wide (mug.off
@@ -36,6 +45,7 @@ struct MedialCurvatureOptions {
   std::optional<double> smoothing_sigma;
   double smoothing_sigma_rel_voxel = 1.0;
   double smoothing_sigma_rel_edge = 0.5;
+  double smoothing_sigma_max_rel_voxel = 4.0;
   // delta, the derivative step, as a multiple of h (spec 13.2). x1 must lie at a tangential
   // distance in [0.5, 1.5] delta and within 0.5 delta of the tangent plane.
   double step_rel_voxel = 2.0;

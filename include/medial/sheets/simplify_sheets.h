@@ -8,7 +8,8 @@
 // Greedy: remove the part with the least V_u (ties: fewer points, then higher id: the
 // tiniest, last-numbered parts first) while the total lost cells stay within
 // max_volume_loss x the union's cells. Removing a part never changes another part's
-// membership, only raises the V_u of parts left alone on a cell, so the loss is exact.
+// membership, only raises the V_u of parts left alone on a cell, so the loss is exact. A part
+// whose balls contain no cell centre (finer than the grid) is never removed.
 #pragma once
 
 #include <cstdint>
