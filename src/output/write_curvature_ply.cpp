@@ -4,21 +4,12 @@
 #include <ostream>
 
 #include "medial/errors.h"
+#include "detail/little_endian.h"
 #include "medial/output/atomic_file.h"
 
 namespace medial {
 
-namespace {
-
-template <typename T>
-void put(std::ostream& out, T value) {
-  // The project only targets little-endian machines (x86-64, arm64); PLY says so in its header.
-  char bytes[sizeof(T)];
-  std::memcpy(bytes, &value, sizeof(T));
-  out.write(bytes, sizeof(T));
-}
-
-}  // namespace
+using detail::write_le;
 
 void write_curvature_ply(const std::string& path, const TriangleMesh& mesh, const VertexCurvature& c,
                          const std::vector<CurvatureSource>& source,
@@ -40,14 +31,14 @@ void write_curvature_ply(const std::string& path, const TriangleMesh& mesh, cons
       const Vec3& p = mesh.vertices[v];
       for (double x : {p.x, p.y, p.z, c.k1[v], c.k2[v], c.d1[v].x, c.d1[v].y, c.d1[v].z, c.d2[v].x, c.d2[v].y,
                        c.d2[v].z}) {
-        put(out, x);
+        write_le(out, x);
       }
-      put(out, static_cast<uint8_t>(source[v]));
+      write_le(out, static_cast<uint8_t>(source[v]));
       out.write(reinterpret_cast<const char*>(colours[v].data()), 3);
     }
     for (const auto& t : mesh.triangles) {
-      put(out, uint8_t{3});
-      for (int32_t i : t) put(out, i);
+      write_le(out, uint8_t{3});
+      for (int32_t i : t) write_le(out, i);
     }
   });
 }

@@ -9,30 +9,16 @@
 #include <locale>
 
 #include "medial/errors.h"
+#include "detail/little_endian.h"
 #include "medial/output/atomic_file.h"
 
 namespace medial {
 
+using detail::write_le;
+
 namespace {
 
 const char* const kSupported = ".ply (binary little-endian), .obj, .off";
-
-// Little-endian byte order written explicitly, so the file is the same on any host.
-void write_le(std::ostream& out, double v) {
-  static_assert(std::numeric_limits<double>::is_iec559, "PLY double is IEEE 754");
-  unsigned char bytes[8];
-  uint64_t bits;
-  std::memcpy(&bits, &v, 8);
-  for (int i = 0; i < 8; ++i) bytes[i] = static_cast<unsigned char>(bits >> (8 * i));
-  out.write(reinterpret_cast<const char*>(bytes), 8);
-}
-
-void write_le(std::ostream& out, int32_t v) {
-  unsigned char bytes[4];
-  const auto bits = static_cast<uint32_t>(v);
-  for (int i = 0; i < 4; ++i) bytes[i] = static_cast<unsigned char>(bits >> (8 * i));
-  out.write(reinterpret_cast<const char*>(bytes), 4);
-}
 
 void check_mesh(const TriangleMesh& mesh) {
   const auto n = static_cast<int64_t>(mesh.vertices.size());

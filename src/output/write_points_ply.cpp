@@ -7,30 +7,13 @@
 
 #include "medial/curvature/medial_curvature.h"
 #include "medial/errors.h"
+#include "detail/little_endian.h"
 #include "medial/output/atomic_file.h"
 #include "medial/sheets/segment_sheets.h"
 
 namespace medial {
 
-namespace {
-
-void write_le(std::ostream& out, double v) {
-  static_assert(std::numeric_limits<double>::is_iec559, "PLY double is IEEE 754");
-  unsigned char bytes[8];
-  uint64_t bits;
-  std::memcpy(&bits, &v, 8);
-  for (int i = 0; i < 8; ++i) bytes[i] = static_cast<unsigned char>(bits >> (8 * i));
-  out.write(reinterpret_cast<const char*>(bytes), 8);
-}
-
-void write_le(std::ostream& out, int32_t v) {
-  unsigned char bytes[4];
-  const auto bits = static_cast<uint32_t>(v);
-  for (int i = 0; i < 4; ++i) bytes[i] = static_cast<unsigned char>(bits >> (8 * i));
-  out.write(reinterpret_cast<const char*>(bytes), 4);
-}
-
-}  // namespace
+using detail::write_le;
 
 void write_points_ply(std::ostream& out, const MedialPoints& points, PlyEncoding encoding,
                       const PointsPlyExtras& extras) {

@@ -23,17 +23,6 @@ namespace {
 
 std::string q(const std::string& s) { return shell_quote(s); }
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-CliRun cli(const std::string& args) {
-  CliRun r;
-  r.code = run_cli(args, &r.out, &r.err);
-  return r;
-}
-
 // The wall of the tests: r_in 0.6, r_out 1.0, height 1.2, so the outer wall's convex curvature
 // is 1/r_out = 1 and the inner wall's concave one is -1/r_in.
 constexpr double kRIn = 0.6, kROut = 1.0, kHeight = 1.2;

@@ -29,17 +29,6 @@ std::string ply_header(const std::string& bytes, size_t* body_offset) {
   return bytes.substr(0, *body_offset);
 }
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-CliRun cli(const std::string& args) {
-  CliRun r;
-  r.code = run_cli(args, &r.out, &r.err);
-  return r;
-}
-
 class PointsCli : public ::testing::Test {
  protected:
   void SetUp() override {

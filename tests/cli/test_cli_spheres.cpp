@@ -16,17 +16,6 @@ namespace {
 
 std::string q(const std::string& s) { return shell_quote(s); }
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-CliRun cli(const std::string& args) {
-  CliRun r;
-  r.code = run_cli(args, &r.out, &r.err);
-  return r;
-}
-
 std::vector<std::array<double, 4>> read_balls(const std::string& path, bool ma) {
   std::ifstream in(path);
   std::vector<std::array<double, 4>> balls;

@@ -331,4 +331,10 @@ fs::path shared_data_dir() {
   return fs::is_directory(dir, ec) ? dir : fs::path();
 }
 
+CliRun cli(const std::string& args) {
+  CliRun r;
+  r.code = run_cli(args, &r.out, &r.err);
+  return r;
+}
+
 }  // namespace medial::test

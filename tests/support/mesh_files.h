@@ -68,6 +68,13 @@ TriangleMesh nan_cube();         // vertex 6 has x = NaN
 // shell as is: quote paths with shell_quote), capturing stdout and stderr. Returns the
 // exit status, or -1 when the process did not exit normally.
 int run_cli(const std::string& args, std::string* out, std::string* err);
+
+// One CLI run: exit code, stdout, stderr.
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+CliRun cli(const std::string& args);
 std::string shell_quote(const std::string& s);
 
 // The shared test data folder, or an empty path when it does not exist (tests skip then).
