@@ -73,6 +73,7 @@ struct DistanceQuery::Impl {
   TriangleMesh mesh;
   BoundingBox box;
   std::vector<Vec3> face_normal;      // unit outward normal per triangle
+  std::vector<Vec3> plane_normal;     // face_normal where accurate enough for beyond(), else 0
   std::vector<int32_t> neighbor;      // 3 per triangle: the triangle across edge (i, i+1)
   std::vector<Vec3> vertex_normal;    // angle-weighted pseudo-normal per vertex (unit)
   double cull_margin = 0.0;           // model units added to every float radius
@@ -86,6 +87,14 @@ struct DistanceQuery::Impl {
 
   const Vec3& corner(int32_t t, int i) const {
     return mesh.vertices[static_cast<size_t>(mesh.triangles[static_cast<size_t>(t)][i])];
+  }
+
+  // Whether triangle t certainly cannot come closer to p than `bound`: its plane is farther
+  // (the plane distance is a lower bound of the distance; cull_margin pads it for rounding,
+  // so a triangle that could tie is never skipped). A degenerate triangle (zero normal)
+  // never is, nor a sliver whose computed normal is not accurate enough.
+  bool beyond(int32_t t, const Vec3& p, double bound) const {
+    return std::abs(dot(plane_normal[static_cast<size_t>(t)], p - corner(t, 0))) > bound + cull_margin;
   }
 
   // Exact closest point of triangle t to p.
@@ -125,8 +134,8 @@ bool closest_callback(RTCPointQueryFunctionArguments* args) {
   auto* search = static_cast<ClosestSearch*>(args->userPtr);
   const auto t = static_cast<int32_t>(args->primID);
   const DistanceQuery::Impl& impl = *search->impl;
-  const TrianglePoint tp =
-      impl.closest_on(t, search->p);
+  if (search->best_triangle >= 0 && impl.beyond(t, search->p, std::sqrt(search->best_d2))) return false;
+  const TrianglePoint tp = impl.closest_on(t, search->p);
   const double d2 = squared_norm(tp.point - search->p);
   if (!improves(d2, t, search->best_d2, search->best_triangle)) return false;
   search->best_d2 = d2;
@@ -175,8 +184,8 @@ bool emptiness_callback(RTCPointQueryFunctionArguments* args) {
   if (search->found) return false;
   const auto t = static_cast<int32_t>(args->primID);
   const DistanceQuery::Impl& impl = *search->impl;
-  const TrianglePoint tp =
-      impl.closest_on(t, search->p);
+  if (impl.beyond(t, search->p, std::sqrt(search->radius2))) return false;
+  const TrianglePoint tp = impl.closest_on(t, search->p);
   if (!(squared_norm(tp.point - search->p) < search->radius2)) return false;
   search->found = true;
   args->query->radius = 0.0f;  // ends the traversal
@@ -295,11 +304,17 @@ DistanceQuery::DistanceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<
   if (m.mesh.triangles.empty()) throw InvalidInputError("DistanceQuery: the mesh has no triangles");
   m.box = bounding_box(m.mesh);
   m.face_normal.resize(m.mesh.triangles.size());
+  m.plane_normal.resize(m.mesh.triangles.size());
   for (size_t t = 0; t < m.mesh.triangles.size(); ++t) {
     const auto ti = static_cast<int32_t>(t);
     const Vec3 n = cross(m.corner(ti, 1) - m.corner(ti, 0), m.corner(ti, 2) - m.corner(ti, 0));
     const double len = norm(n);
     m.face_normal[t] = len > 0.0 ? n / len : Vec3{};
+    // The plane bound needs a normal whose direction is accurate: the cross product of two
+    // edges loses about eps x |e1| |e2| / |n| of it, so slivers (|n| < 1e-6 |e1| |e2|, a
+    // direction error above 1e-10) get none and are always tested exactly.
+    const double e1 = norm(m.corner(ti, 1) - m.corner(ti, 0)), e2 = norm(m.corner(ti, 2) - m.corner(ti, 0));
+    m.plane_normal[t] = len > 1e-6 * e1 * e2 ? m.face_normal[t] : Vec3{};
   }
   // Neighbours across edges (the mesh is closed and manifold: exactly one per edge) and
   // angle-weighted vertex pseudo-normals.
@@ -426,6 +441,7 @@ ClosestPoint DistanceQuery::closest_point(const Vec3& p, const CandidateSet& can
   for (size_t k = 0; k < candidates.triangles.size(); ++k) {
     if (candidates.distances[k] - offset > best_d) break;
     const int32_t t = candidates.triangles[k];
+    if (m.beyond(t, p, best_d)) continue;
     const TrianglePoint tp = m.closest_on(t, p);
     const double d2 = squared_norm(tp.point - p);
     if (improves(d2, t, best_d2, best_t)) {
@@ -486,6 +502,7 @@ bool DistanceQuery::closer_than(const Vec3& p, double radius, const CandidateSet
     for (size_t k = 0; k < candidates->triangles.size(); ++k) {
       if (candidates->distances[k] - offset > radius) break;
       const int32_t t = candidates->triangles[k];
+      if (m.beyond(t, p, radius)) continue;
       const TrianglePoint tp = m.closest_on(t, p);
       if (squared_norm(tp.point - p) < radius2) return true;
     }
