@@ -1,1 +1,9 @@
 # Benchmarks print tables; they are never run as tests. See bench/README.md.
+
+# Google Benchmark microbenchmarks of DistanceQuery and RETRACT (ns per call).
+find_package(benchmark REQUIRED)
+add_executable(medial_microbench bench_distance_query.cpp bench_retract.cpp)
+target_link_libraries(medial_microbench PRIVATE medial::medial benchmark::benchmark
+                      benchmark::benchmark_main TBB::tbb)
+target_compile_definitions(medial_microbench PRIVATE MEDIAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+medial_set_warnings(medial_microbench)
