@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "cli_support.h"
 #include "medial/curvature/curvature_colour.h"
@@ -14,7 +15,6 @@
 #include "medial/curvature/medial_curvature.h"
 #include "medial/curvature/rusinkiewicz_curvature.h"
 #include "medial/errors.h"
-#include "medial/output/atomic_file.h"
 #include "medial/output/write_curvature_ply.h"
 #include "medial/output/write_points_ply.h"
 #include "medial_pipeline.h"
@@ -178,10 +178,7 @@ int run_curvature(const CurvatureArgs& args) {
       report["times_s"]["medial_curvature"] = medial_s;
       report["times_s"]["map_to_mesh"] = map_s;
     }
-    report["times_s"]["write"] = write_s;
-    report["times_s"]["total"] = total_s;
-    report["peak_memory_bytes"] = peak_memory_bytes();
-    write_file_atomically(args.medial.report_path, [&](std::ostream& out) { out << report.dump(2) << "\n"; });
+    write_report(args.medial.report_path, std::move(report), write_s, total_s);
   }
 
   if (!args.medial.quiet) {

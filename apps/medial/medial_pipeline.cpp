@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "medial/mesh/read_mesh.h"
+#include "medial/output/atomic_file.h"
 #include "medial/sample/retract.h"
 
 namespace medial::cli {
@@ -223,8 +224,14 @@ nlohmann::json medial_report(const MedialRun& run, const MedialArgs& args, const
             {"bvh", run.bvh_s},
             {"detect", result.times.detect_s},
             {"retract", result.times.retract_s},
-            {"sheets", run.sheets_s}}},
-          {"peak_memory_bytes", peak_memory_bytes()}};
+            {"sheets", run.sheets_s}}}};
+}
+
+void write_report(const std::string& path, nlohmann::json report, double write_s, double total_s) {
+  report["times_s"]["write"] = write_s;
+  report["times_s"]["total"] = total_s;
+  report["peak_memory_bytes"] = peak_memory_bytes();
+  write_file_atomically(path, [&](std::ostream& out) { out << report.dump(2) << "\n"; });
 }
 
 void print_medial_summary(const MedialRun& run, const MedialArgs& args) {

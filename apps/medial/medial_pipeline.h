@@ -56,8 +56,12 @@ MedialRun run_medial_pipeline(const MedialArgs& args);
 std::unique_ptr<tbb::global_control> limit_threads(int threads);
 
 // The report sections every subcommand writes: medial_version, command, mesh, input,
-// parameters, octree, points, sheets, times_s (read .. sheets), peak_memory_bytes.
+// parameters, octree, points, sheets, times_s (read .. sheets); write_report adds the rest.
 nlohmann::json medial_report(const MedialRun& run, const MedialArgs& args, const std::string& command);
+
+// Completes a report with the write and total times and the peak memory, and writes it to
+// `path` atomically.
+void write_report(const std::string& path, nlohmann::json report, double write_s, double total_s);
 
 // The summary lines every subcommand prints unless quiet.
 void print_medial_summary(const MedialRun& run, const MedialArgs& args);

@@ -3,9 +3,9 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "cli_support.h"
-#include "medial/output/atomic_file.h"
 #include "medial/output/write_points_ply.h"
 #include "medial_pipeline.h"
 
@@ -34,10 +34,7 @@ int run_points(const PointsArgs& args) {
     nlohmann::json report = medial_report(run, args.medial, "points");
     report["parameters"]["encoding"] = args.ascii ? "ascii" : "binary_little_endian";
     report["parameters"]["output"] = args.output_path;
-    report["times_s"]["write"] = write_s;
-    report["times_s"]["total"] = total_s;
-    report["peak_memory_bytes"] = peak_memory_bytes();
-    write_file_atomically(args.medial.report_path, [&](std::ostream& out) { out << report.dump(2) << "\n"; });
+    write_report(args.medial.report_path, std::move(report), write_s, total_s);
   }
   print_medial_summary(run, args.medial);
   if (!args.medial.quiet) {

@@ -5,10 +5,10 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "cli_support.h"
 #include "medial/errors.h"
-#include "medial/output/atomic_file.h"
 #include "medial/output/write_mesh.h"
 #include "medial/output/write_points_ply.h"
 #include "medial/output/write_spheres.h"
@@ -203,10 +203,7 @@ int run_spheres(const SpheresArgs& args) {
       report["times_s"]["union_after"] = after->union_s;
       report["times_s"]["quality_after"] = after->quality_s;
     }
-    report["times_s"]["write"] = write_s;
-    report["times_s"]["total"] = total_s;
-    report["peak_memory_bytes"] = peak_memory_bytes();
-    write_file_atomically(args.medial.report_path, [&](std::ostream& out) { out << report.dump(2) << "\n"; });
+    write_report(args.medial.report_path, std::move(report), write_s, total_s);
   }
 
   print_medial_summary(run, args.medial);
