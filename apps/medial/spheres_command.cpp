@@ -43,14 +43,6 @@ struct UnionStage {
   double quality_s = 0.0;
 };
 
-std::vector<Sphere> spheres_of(const MedialPoints& points, const std::vector<uint8_t>& keep) {
-  std::vector<Sphere> spheres;
-  for (size_t n = 0; n < points.size(); ++n) {
-    if (keep.empty() || keep[n]) spheres.push_back({points.position[n], points.radius[n]});
-  }
-  return spheres;
-}
-
 UnionStage union_stage(const DistanceQuery& query, const std::vector<Sphere>& spheres, double voxel_size) {
   UnionStage stage;
   auto t0 = std::chrono::steady_clock::now();
@@ -129,7 +121,7 @@ int run_spheres(const SpheresArgs& args) {
   if (args.simplify) {
     const Vec3 e = run.query->bbox().extent();
     const double cells = (e.x / union_voxel + 2.0) * (e.y / union_voxel + 2.0) * (e.z / union_voxel + 2.0);
-    if (cells > static_cast<double>(int64_t{1} << 28)) {
+    if (cells > static_cast<double>(kMaxCoverageCells)) {
       throw InvalidInputError("--simplify: a union voxel of " + std::to_string(union_voxel) +
                               " gives a coverage grid of more than 2^28 cells; use a coarser --union-resolution");
     }
@@ -137,7 +129,7 @@ int run_spheres(const SpheresArgs& args) {
   ProgressLine progress(args.medial.quiet);
   const int64_t steps = args.simplify ? 3 : 1;
   progress.update("union of spheres", 0, steps);
-  const UnionStage before = union_stage(*run.query, spheres_of(points, {}), union_voxel);
+  const UnionStage before = union_stage(*run.query, medial_spheres(points), union_voxel);
 
   std::optional<SimplifyResult> simplified;
   std::optional<UnionStage> after;
@@ -150,7 +142,7 @@ int run_spheres(const SpheresArgs& args) {
     simplified = simplify_sheets(points, options);
     simplify_s = seconds_since(t0);
     progress.update("union of spheres after simplification", 2, steps);
-    after = union_stage(*run.query, spheres_of(points, simplified->keep), union_voxel);
+    after = union_stage(*run.query, medial_spheres(points, simplified->keep), union_voxel);
   }
   progress.finish();
 

@@ -271,6 +271,14 @@ OneSided one_sided_distance(const TriangleMesh& mesh, const DistanceQuery& targe
 
 }  // namespace
 
+std::vector<Sphere> medial_spheres(const MedialPoints& points, const std::vector<uint8_t>& keep) {
+  std::vector<Sphere> spheres;
+  for (size_t n = 0; n < points.size(); ++n) {
+    if (keep.empty() || keep[n]) spheres.push_back({points.position[n], points.radius[n]});
+  }
+  return spheres;
+}
+
 SphereUnion::SphereUnion(const std::vector<Sphere>& spheres, const Options& options)
     : impl_(std::make_unique<Impl>()) {
   validate(spheres, options);

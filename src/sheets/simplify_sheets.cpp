@@ -29,7 +29,6 @@ struct Run {
   int32_t i0, i1;
 };
 
-constexpr int64_t kMaxCells = int64_t{1} << 28;  // 2 GiB of cov and id sums
 
 CoverageGrid make_grid(const MedialPoints& points, double g) {
   CoverageGrid grid;
@@ -47,7 +46,7 @@ CoverageGrid make_grid(const MedialPoints& points, double g) {
   grid.nx = count(hi.x - lo.x);
   grid.ny = count(hi.y - lo.y);
   grid.nz = count(hi.z - lo.z);
-  if (grid.nx > kMaxCells / grid.ny / grid.nz) {
+  if (grid.nx > kMaxCoverageCells / grid.ny / grid.nz) {
     throw InvalidInputError("the coverage grid's voxel size " + std::to_string(g) + " gives more than 2^28 cells");
   }
   return grid;

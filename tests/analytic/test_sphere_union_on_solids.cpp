@@ -14,14 +14,6 @@
 namespace medial::test {
 namespace {
 
-std::vector<Sphere> spheres_of(const MedialPoints& pts, const std::vector<uint8_t>& keep = {}) {
-  std::vector<Sphere> spheres;
-  for (size_t n = 0; n < pts.size(); ++n) {
-    if (keep.empty() || keep[n]) spheres.push_back({pts.position[n], pts.radius[n]});
-  }
-  return spheres;
-}
-
 class UnionOnSolid : public ::testing::TestWithParam<std::string> {};
 
 // Every ball (x, r) lies in the closed solid: x is inside (winding number, an oracle
@@ -50,7 +42,7 @@ TEST_P(UnionOnSolid, CoversTheStatedFractionOfTheSolid) {
   const double h = ac.result.voxel_size;
   SphereUnion::Options options;
   options.voxel_size = h;
-  const SphereUnion u(spheres_of(pts), options);
+  const SphereUnion u(medial_spheres(pts), options);
   const TriangleMesh boundary = u.boundary_mesh();
   const ReconstructionQuality q = measure_reconstruction(*ac.query, u, boundary);
   const double exact = signed_volume(ac.mesh);
@@ -81,8 +73,8 @@ TEST_P(UnionOnSolid, SimplificationStaysWithinItsBudget) {
   const SimplifyResult s = simplify_sheets(pts, options);
   SphereUnion::Options union_options;
   union_options.voxel_size = h;
-  const double before = SphereUnion(spheres_of(pts), union_options).volume();
-  const double after = SphereUnion(spheres_of(pts, s.keep), union_options).volume();
+  const double before = SphereUnion(medial_spheres(pts), union_options).volume();
+  const double after = SphereUnion(medial_spheres(pts, s.keep), union_options).volume();
   std::cout << "[" << ac.name << "] sheets " << s.sheets_before << " -> " << s.sheets_after << " ("
             << sheets.sheets << " + " << sheets.tiny_sheets << " tiny), points " << s.points_before << " -> "
             << s.points_after << ", loss " << s.volume_loss << " (cells), " << (before - after) / before

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "medial/mesh/triangle_mesh.h"
+#include "medial/sample/medial_points.h"
 #include "medial/vec3.h"
 
 namespace medial {
@@ -18,6 +19,9 @@ struct Sphere {
   Vec3 center;
   double radius = 0.0;
 };
+
+// The medial balls (x_n, r_n) of the points with keep[n] != 0 (all when keep is empty).
+std::vector<Sphere> medial_spheres(const MedialPoints& points, const std::vector<uint8_t>& keep = {});
 
 // Union of balls rasterized as a signed-distance level set on a grid of cubic voxels of edge
 // `voxel_size` (model units), negative inside. OpenVDB's particle rasterizer represents a

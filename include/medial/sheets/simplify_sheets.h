@@ -19,6 +19,9 @@
 
 namespace medial {
 
+// The most cells the coverage grid may have (its per-cell counts take 8 bytes each: 2 GiB).
+constexpr int64_t kMaxCoverageCells = int64_t{1} << 28;
+
 struct SimplifyOptions {
   // Largest fraction of the union's volume (cells) that the removed parts may take with
   // them, [0, 1].
