@@ -73,6 +73,20 @@ struct Tensor {
   double ku = 0, kuv = 0, kv = 0;
 };
 
+// A weighted mean of tensors, all expressed in one frame.
+struct TensorMean {
+  Tensor sum;
+  double total = 0.0;
+  void add(double w, const std::array<double, 3>& t) {
+    sum.ku += w * t[0];
+    sum.kuv += w * t[1];
+    sum.kv += w * t[2];
+    total += w;
+  }
+  bool empty() const { return !(total > 0.0); }
+  Tensor mean() const { return {sum.ku / total, sum.kuv / total, sum.kv / total}; }
+};
+
 }  // namespace
 
 void CurvatureMapOptions::validate() const {
@@ -114,23 +128,17 @@ MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurv
     const Vec3 p = mesh.vertices[v];
     const Vec3 n = normals[v];
     if (norm(n) == 0.0) return;
-    Tensor sum;
-    double total = 0.0;
+    TensorMean mean;
     grid.for_each_near(p, [&](int32_t s) {
       const BoundarySample& b = samples[s];
       const Vec3 d = b.point - p;
       const double d2 = dot(d, d);
       const double agree = dot(b.normal, n);
       if (d2 > radius2 || agree <= options.min_normal_dot) return;
-      const double w = std::exp(-d2 * inv_two_sigma2) * agree;
-      const std::array<double, 3> t = project_curvature(b.frame, b.k1, 0.0, b.k2, frames[v]);
-      sum.ku += w * t[0];
-      sum.kuv += w * t[1];
-      sum.kv += w * t[2];
-      total += w;
+      mean.add(std::exp(-d2 * inv_two_sigma2) * agree, project_curvature(b.frame, b.k1, 0.0, b.k2, frames[v]));
     });
-    if (total > 0.0) {
-      tensor[v] = {sum.ku / total, sum.kuv / total, sum.kv / total};
+    if (!mean.empty()) {
+      tensor[v] = mean.mean();
       out.source[v] = CurvatureSource::Measured;
     }
   });
@@ -159,29 +167,17 @@ MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurv
       }
     }
     if (front.empty()) break;
-    std::vector<Tensor> filled(front.size());
-    std::vector<uint8_t> assigned(front.size(), 0);
+    std::vector<TensorMean> filled(front.size());
     tbb::parallel_for(size_t{0}, front.size(), [&](size_t f) {
       const size_t v = front[f];
-      Tensor sum;
-      double total = 0.0;
       for (int32_t u : neighbours[v]) {
         if (out.source[u] == CurvatureSource::None) continue;
-        const std::array<double, 3> t = project_curvature(frames[u], tensor[u].ku, tensor[u].kuv, tensor[u].kv, frames[v]);
-        const double w = areas[u];
-        sum.ku += w * t[0];
-        sum.kuv += w * t[1];
-        sum.kv += w * t[2];
-        total += w;
-      }
-      if (total > 0.0) {
-        filled[f] = {sum.ku / total, sum.kuv / total, sum.kv / total};
-        assigned[f] = 1;
+        filled[f].add(areas[u], project_curvature(frames[u], tensor[u].ku, tensor[u].kuv, tensor[u].kv, frames[v]));
       }
     });
     for (size_t f = 0; f < front.size(); ++f) {
-      if (!assigned[f]) continue;  // neighbours of zero area only: leave it
-      tensor[front[f]] = filled[f];
+      if (filled[f].empty()) continue;  // neighbours of zero area only: leave it
+      tensor[front[f]] = filled[f].mean();
       out.source[front[f]] = CurvatureSource::Propagated;
     }
     out.rings = ring;
@@ -251,11 +247,7 @@ MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurv
       case CurvatureSource::Propagated: ++out.propagated; break;
       case CurvatureSource::None: ++out.unreached; continue;
     }
-    const PrincipalCurvatures pc = diagonalize_curvature(frames[v], tensor[v].ku, tensor[v].kuv, tensor[v].kv);
-    c.k1[v] = pc.k1;
-    c.k2[v] = pc.k2;
-    c.d1[v] = pc.d1;
-    c.d2[v] = pc.d2;
+    c.set(v, diagonalize_curvature(frames[v], tensor[v].ku, tensor[v].kuv, tensor[v].kv));
   }
   return out;
 }

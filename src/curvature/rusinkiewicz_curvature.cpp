@@ -158,11 +158,7 @@ VertexCurvature rusinkiewicz_curvature(const TriangleMesh& mesh, const Rusinkiew
       out.k1[i] = out.k2[i] = std::numeric_limits<double>::quiet_NaN();
       return;
     }
-    const PrincipalCurvatures pc = diagonalize_curvature(frames[i], tensor[i][0], tensor[i][1], tensor[i][2]);
-    out.k1[i] = pc.k1;
-    out.k2[i] = pc.k2;
-    out.d1[i] = pc.d1;
-    out.d2[i] = pc.d2;
+    out.set(i, diagonalize_curvature(frames[i], tensor[i][0], tensor[i][1], tensor[i][2]));
   });
   return out;
 }

@@ -52,6 +52,13 @@ struct VertexCurvature {
   std::vector<Vec3> normal;    // #V unit outward normals (the frame the tensor lives in)
 
   std::size_t size() const { return k1.size(); }
+  // Stores vertex v's principal curvatures and directions (the arrays must be sized).
+  void set(std::size_t v, const PrincipalCurvatures& pc) {
+    k1[v] = pc.k1;
+    k2[v] = pc.k2;
+    d1[v] = pc.d1;
+    d2[v] = pc.d2;
+  }
 };
 
 // trimesh2 rot_coord_sys (spec 11.5, first bullet): rotates the frame (u, v) about the axis
