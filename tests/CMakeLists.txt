@@ -3,7 +3,8 @@ include(GoogleTest)
 
 # Test support: analytic solids and independent oracles (brute force, closed forms).
 file(GLOB MEDIAL_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/analytic/pipeline_fixture.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/analytic/pipeline_fixture.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/analytic/curvature_fixture.cpp)
 file(GLOB MEDIAL_TEST_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/analytic/test_*.cpp

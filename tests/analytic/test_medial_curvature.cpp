@@ -3,53 +3,16 @@
 
 #include <cmath>
 #include <iostream>
-#include <numeric>
 
+#include "analytic/curvature_fixture.h"
 #include "analytic/pipeline_fixture.h"
 #include "medial/curvature/map_curvature_to_mesh.h"
 #include "medial/curvature/medial_curvature.h"
-#include "medial/distance/distance_query.h"
 #include "medial/sheets/segment_sheets.h"
 #include "support/analytic_shapes.h"
 
 namespace medial::test {
 namespace {
-
-struct Stats {
-  double mean = 0, stddev = 0;
-  size_t n = 0;
-};
-
-Stats stats(const std::vector<double>& v) {
-  Stats s;
-  s.n = v.size();
-  if (v.empty()) return s;
-  s.mean = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-  double ss = 0;
-  for (double x : v) ss += (x - s.mean) * (x - s.mean);
-  s.stddev = std::sqrt(ss / static_cast<double>(v.size()));
-  return s;
-}
-
-struct CurvatureRun {
-  MedialPoints points;
-  SheetSummary sheets;
-  MedialCurvature curvature;
-  double h = 0;
-};
-
-CurvatureRun run_on(const TriangleMesh& mesh, int resolution, const MedialCurvatureOptions& options = {}) {
-  CurvatureRun run;
-  const DistanceQuery query(mesh);
-  MedialPointsOptions points_options;
-  points_options.resolution = resolution;
-  MedialPointsResult result = find_medial_points(query, points_options);
-  run.h = result.voxel_size;
-  run.points = std::move(result.points);
-  run.sheets = segment_sheets(run.points);
-  run.curvature = medial_curvature(run.points, run.sheets, run.h, options, median_edge_length(mesh));
-  return run;
-}
 
 // Every valid side of every point: the boundary point, its curvatures and directions.
 struct Sample {
@@ -88,7 +51,7 @@ void expect_well_formed(const std::vector<Sample>& samples) {
 TEST(MedialCurvature, ThickWallOuterConvexInnerConcave) {
   const double r_in = 0.6, r_out = 1.0, height = 1.2;
   const TriangleMesh mesh = make_cylindrical_wall(r_in, r_out, height, 256, 24, 4);
-  const CurvatureRun run = run_on(mesh, 96);
+  const CurvatureRun run = run_curvature(mesh, 96);
   const auto samples = valid_samples(run);
   expect_well_formed(samples);
   std::vector<double> outer_curved, outer_flat, inner_curved, inner_flat, outer_angle, inner_angle;
@@ -130,7 +93,7 @@ TEST(MedialCurvature, ThickWallOuterConvexInnerConcave) {
 TEST(MedialCurvature, MappedOntoTheWallMesh) {
   const double r_in = 0.6, r_out = 1.0, height = 1.2;
   const TriangleMesh mesh = make_cylindrical_wall(r_in, r_out, height, 256, 24, 4);
-  const CurvatureRun run = run_on(mesh, 96);
+  const CurvatureRun run = run_curvature(mesh, 96);
   const MappedCurvature mapped = map_curvature_to_mesh(mesh, run.curvature);
   std::vector<double> outer_curved, inner_curved, outer_flat, inner_flat;
   for (size_t v = 0; v < mesh.vertices.size(); ++v) {
@@ -161,7 +124,7 @@ TEST(MedialCurvature, MappedOntoTheWallMesh) {
 TEST(MedialCurvature, LeastSquaresDerivativeHalvesTheSpread) {
   const double r_in = 0.6, r_out = 1.0, height = 1.2;
   const TriangleMesh mesh = make_cylindrical_wall(r_in, r_out, height, 256, 24, 4);
-  CurvatureRun run = run_on(mesh, 64);
+  CurvatureRun run = run_curvature(mesh, 64);
   MedialCurvatureOptions lsq;
   lsq.derivative = SpokeDerivative::LeastSquares;
   const MedialCurvature fd = run.curvature;
@@ -190,7 +153,7 @@ TEST(MedialCurvature, LeastSquaresDerivativeHalvesTheSpread) {
 TEST(MedialCurvature, SphereGetsItsMedialBallsCurvature) {
   const double R = 1.0;
   const TriangleMesh mesh = make_icosphere(R, 4);
-  const CurvatureRun run = run_on(mesh, 32);
+  const CurvatureRun run = run_curvature(mesh, 32);
   const MappedCurvature mapped = map_curvature_to_mesh(mesh, run.curvature);
   std::cout << "[sphere] " << run.points.size() << " medial points, " << run.sheets.sheets << " sheets; "
             << mapped.measured << " vertices measured (" << mapped.sphere_cap << " on a ball's cap), "
@@ -213,7 +176,7 @@ TEST(MedialCurvature, SphereGetsItsMedialBallsCurvature) {
 // Without any valid sample, a mesh that is not a sphere gets no curvature at all: the cap rule
 // needs one ball that fits the whole component, and a box's vertices fit none.
 TEST(MedialCurvature, NoSamplesMeansNoCurvatureRatherThanAGuess) {
-  CurvatureRun run = run_on(analytic_case("box").mesh, 32);
+  CurvatureRun run = run_curvature(analytic_case("box").mesh, 32);
   for (BoundarySide* side : {&run.curvature.a, &run.curvature.b}) {
     side->validity.assign(side->validity.size(), CurvatureValidity::NoSheet);
   }
@@ -232,7 +195,7 @@ TEST(MedialCurvature, SphericalShellOuterConvexInnerConcave) {
   const auto offset = static_cast<int32_t>(mesh.vertices.size());
   mesh.vertices.insert(mesh.vertices.end(), inner.vertices.begin(), inner.vertices.end());
   for (const auto& t : inner.triangles) mesh.triangles.push_back({t[0] + offset, t[2] + offset, t[1] + offset});
-  const CurvatureRun run = run_on(mesh, 64);
+  const CurvatureRun run = run_curvature(mesh, 64);
   const auto samples = valid_samples(run);
   expect_well_formed(samples);
   std::vector<double> outer1, outer2, inner1, inner2;
@@ -258,7 +221,7 @@ TEST(MedialCurvature, SphericalShellOuterConvexInnerConcave) {
 // Every side is either valid or says why not, and the counts add up; tiny sheets and
 // sheetless points never get a curvature.
 TEST(MedialCurvature, ValidityIsAccountedFor) {
-  const CurvatureRun run = run_on(analytic_case("box").mesh, 48);
+  const CurvatureRun run = run_curvature(analytic_case("box").mesh, 48);
   for (const BoundarySide* side : {&run.curvature.a, &run.curvature.b}) {
     int64_t total = 0;
     for (int64_t c : side->count) total += c;

@@ -4,19 +4,17 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
-#include <numeric>
 #include <string>
 #include <tuple>
 #include <vector>
 
+#include "analytic/curvature_fixture.h"
 #include "medial/curvature/map_curvature_to_mesh.h"
 #include "medial/curvature/medial_curvature.h"
 #include "medial/curvature/rusinkiewicz_curvature.h"
-#include "medial/distance/distance_query.h"
 #include "medial/mesh/validate_mesh.h"
 #include "medial/sample/medial_points.h"
 #include "medial/sheets/segment_sheets.h"
@@ -27,52 +25,15 @@
 namespace medial::test {
 namespace {
 
-struct Stats {
-  double mean = 0, stddev = 0, p90 = 0;
-  size_t n = 0;
-};
-
-Stats stats(std::vector<double> v) {
-  Stats s;
-  s.n = v.size();
-  if (v.empty()) return s;
-  s.mean = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-  double ss = 0;
-  for (double x : v) ss += (x - s.mean) * (x - s.mean);
-  s.stddev = std::sqrt(ss / static_cast<double>(v.size()));
-  std::sort(v.begin(), v.end());
-  s.p90 = v[std::min(v.size() - 1, static_cast<size_t>(0.9 * static_cast<double>(v.size())))];
-  return s;
-}
-
 std::vector<double> absolute(std::vector<double> v) {
   for (double& x : v) x = std::abs(x);
   return v;
 }
 
-struct CurvatureRun {
-  MedialPoints points;
-  SheetSummary sheets;
-  MedialCurvature curvature;
-  double h = 0;
-};
-
 // sigma at its defaults, max(h, half the median edge), unless `fixed_sigma`: h alone, the
 // paper's "fixed spatial resolution".
 CurvatureRun run_on(const TriangleMesh& mesh, int resolution, bool fixed_sigma = false) {
-  const auto start = std::chrono::steady_clock::now();
-  CurvatureRun run;
-  const DistanceQuery query(mesh);
-  MedialPointsOptions points_options;
-  points_options.resolution = resolution;
-  MedialPointsResult result = find_medial_points(query, points_options);
-  run.h = result.voxel_size;
-  run.points = std::move(result.points);
-  run.sheets = segment_sheets(run.points);
-  run.curvature = medial_curvature(run.points, run.sheets, run.h, {}, fixed_sigma ? 0.0 : median_edge_length(mesh));
-  std::printf("[run] %zu triangles, resolution %d: %zu points in %.1f s\n", mesh.triangles.size(), resolution,
-              run.points.size(), std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  return run;
+  return run_curvature(mesh, resolution, {}, fixed_sigma ? std::optional<double>(0.0) : std::nullopt);
 }
 
 struct Sample {
