@@ -39,6 +39,19 @@ class VoxelLookup {
     if (it == sorted_.end() || *it != key) return -1;
     return order_[static_cast<size_t>(it - sorted_.begin())];
   }
+  // Calls visit(p) for the point p of each of v's 26 neighbouring voxels that holds one.
+  template <typename Visit>
+  void for_each_neighbour(const VoxelIndex& v, Visit&& visit) const {
+    for (int di = -1; di <= 1; ++di) {
+      for (int dj = -1; dj <= 1; ++dj) {
+        for (int dk = -1; dk <= 1; ++dk) {
+          if (di == 0 && dj == 0 && dk == 0) continue;
+          const int32_t p = find(int64_t{v[0]} + di, int64_t{v[1]} + dj, int64_t{v[2]} + dk);
+          if (p >= 0) visit(p);
+        }
+      }
+    }
+  }
 
  private:
   std::vector<uint64_t> keys_;
@@ -83,49 +96,42 @@ SheetSummary segment_sheets(MedialPoints& points, const SheetOptions& options) {
   const VoxelLookup lookup(points);
   const double min_cos = std::cos(options.max_normal_angle);
   std::vector<int32_t> component(n_points, -1);
-  std::vector<std::vector<int32_t>> members;
+  std::vector<int64_t> component_size;
   std::deque<int32_t> queue;
   for (size_t seed = 0; seed < n_points; ++seed) {
     if (!has_normal[seed] || component[seed] >= 0) continue;
-    const auto id = static_cast<int32_t>(members.size());
-    members.emplace_back();
+    const auto id = static_cast<int32_t>(component_size.size());
+    component_size.push_back(0);
     component[seed] = id;
     queue.push_back(static_cast<int32_t>(seed));
     while (!queue.empty()) {
       const int32_t q = queue.front();
       queue.pop_front();
-      members[id].push_back(q);
-      const VoxelIndex& v = points.voxel[q];
-      for (int di = -1; di <= 1; ++di) {
-        for (int dj = -1; dj <= 1; ++dj) {
-          for (int dk = -1; dk <= 1; ++dk) {
-            if (di == 0 && dj == 0 && dk == 0) continue;
-            const int32_t p = lookup.find(int64_t{v[0]} + di, int64_t{v[1]} + dj, int64_t{v[2]} + dk);
-            if (p < 0 || !has_normal[p] || component[p] >= 0) continue;
-            const double c = dot(points.normal[p], points.normal[q]);
-            if (std::abs(c) < min_cos) continue;
-            if (c < 0.0) {  // orient p like its parent q: flip N, swap the spokes
-              points.normal[p] = -points.normal[p];
-              std::swap(points.spoke_a[p], points.spoke_b[p]);
-            }
-            component[p] = id;
-            queue.push_back(p);
-          }
+      ++component_size[id];
+      lookup.for_each_neighbour(points.voxel[q], [&](int32_t p) {
+        if (!has_normal[p] || component[p] >= 0) return;
+        const double c = dot(points.normal[p], points.normal[q]);
+        if (std::abs(c) < min_cos) return;
+        if (c < 0.0) {  // orient p like its parent q: flip N, swap the spokes
+          points.normal[p] = -points.normal[p];
+          std::swap(points.spoke_a[p], points.spoke_b[p]);
         }
-      }
+        component[p] = id;
+        queue.push_back(p);
+      });
     }
   }
 
   // Number sheets by decreasing size; components are found in first-point order, so a
   // stable sort breaks ties by first point.
-  std::vector<int32_t> order(members.size());
+  std::vector<int32_t> order(component_size.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
-                   [&](int32_t a, int32_t b) { return members[a].size() > members[b].size(); });
-  std::vector<int32_t> sheet_of_component(members.size());
+                   [&](int32_t a, int32_t b) { return component_size[a] > component_size[b]; });
+  std::vector<int32_t> sheet_of_component(component_size.size());
   for (size_t s = 0; s < order.size(); ++s) {
     sheet_of_component[order[s]] = static_cast<int32_t>(s);
-    const auto size = static_cast<int64_t>(members[order[s]].size());
+    const int64_t size = component_size[order[s]];
     summary.sheet_points.push_back(size);
     if (size >= options.min_sheet_points) {
       ++summary.sheets;
@@ -142,17 +148,10 @@ SheetSummary segment_sheets(MedialPoints& points, const SheetOptions& options) {
   // unordered pair counted once, from its lower index).
   for (size_t q = 0; q < n_points; ++q) {
     if (points.sheet[q] < 0) continue;
-    const VoxelIndex& v = points.voxel[q];
-    for (int di = -1; di <= 1; ++di) {
-      for (int dj = -1; dj <= 1; ++dj) {
-        for (int dk = -1; dk <= 1; ++dk) {
-          const int32_t p = lookup.find(int64_t{v[0]} + di, int64_t{v[1]} + dj, int64_t{v[2]} + dk);
-          if (p <= static_cast<int32_t>(q) || points.sheet[p] != points.sheet[q]) continue;
-          const double c = dot(points.normal[p], points.normal[q]);
-          if (c <= -min_cos) ++summary.orientation_conflicts;
-        }
-      }
-    }
+    lookup.for_each_neighbour(points.voxel[q], [&](int32_t p) {
+      if (p <= static_cast<int32_t>(q) || points.sheet[p] != points.sheet[q]) return;
+      if (dot(points.normal[p], points.normal[q]) <= -min_cos) ++summary.orientation_conflicts;
+    });
   }
   return summary;
 }
