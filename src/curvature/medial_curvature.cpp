@@ -156,8 +156,21 @@ MedialCurvature medial_curvature(const MedialPoints& p, const SheetSummary& shee
   const double inv_two_sigma2 = 1.0 / (2.0 * rs.sigma * rs.sigma);
   const double reach2 = 9.0 * rs.sigma * rs.sigma;
 
-  // Step 1: smoothed spokes over same-sheet points within 3 sigma whose normals agree
-  // loosely (N0 . N >= 0.5: a sheet folded back on itself is not averaged across).
+  // Calls visit(n, d, w) for every point n of n0's sheet whose normal agrees loosely with n0's
+  // (N . N0 >= 0.5: a sheet folded back on itself is not averaged across) within 3 sigma of
+  // `centre`: d = x_n - centre, w = exp(-|d|^2 / 2 sigma^2). Steps 1, 3 and the least-squares
+  // fit all average over this neighbourhood.
+  auto for_each_weighted = [&](size_t n0, const Vec3& centre, auto&& visit) {
+    buckets.for_each_near(p.voxel[n0], [&](int32_t n) {
+      if (p.sheet[n] != p.sheet[n0] || dot(p.normal[n], p.normal[n0]) < 0.5) return;
+      const Vec3 d = p.position[n] - centre;
+      const double d2 = dot(d, d);
+      if (d2 > reach2) return;
+      visit(n, d, std::exp(-d2 * inv_two_sigma2));
+    });
+  };
+
+  // Step 1: smoothed spokes.
   SmoothedSpokes sm;
   sm.unit_a.assign(n_points, Vec3{});
   sm.unit_b.assign(n_points, Vec3{});
@@ -167,13 +180,7 @@ MedialCurvature medial_curvature(const MedialPoints& p, const SheetSummary& shee
     if (!in_big_sheet(p, sheets, n0)) return;
     Vec3 sum_a{}, sum_b{};
     double sum_w = 0.0;
-    const Vec3 x0 = p.position[n0];
-    buckets.for_each_near(p.voxel[n0], [&](int32_t n) {
-      if (p.sheet[n] != p.sheet[n0] || dot(p.normal[n], p.normal[n0]) < 0.5) return;
-      const Vec3 d = p.position[n] - x0;
-      const double d2 = dot(d, d);
-      if (d2 > reach2) return;
-      const double w = std::exp(-d2 * inv_two_sigma2);
+    for_each_weighted(n0, p.position[n0], [&](int32_t n, const Vec3&, double w) {
       sum_a += p.spoke_a[n] * w;
       sum_b += p.spoke_b[n] * w;
       sum_w += w;
@@ -239,12 +246,7 @@ MedialCurvature medial_curvature(const MedialPoints& p, const SheetSummary& shee
       // Same sheet, and the loose fold test of step 1 only: a test against N0 as tight as x1's
       // would drop the far half of x2's support on a curved sheet (its normals have turned by
       // up to (delta + 3 sigma) kappa), biasing U^(x2) towards U^(x0) and kappa towards 0.
-      buckets.for_each_near(p.voxel[n0], [&](int32_t n) {
-        if (p.sheet[n] != p.sheet[n0] || dot(p.normal[n], N) < 0.5) return;
-        const Vec3 d = p.position[n] - x2;
-        const double d2 = dot(d, d);
-        if (d2 > reach2) return;
-        const double w = std::exp(-d2 * inv_two_sigma2);
+      for_each_weighted(n0, x2, [&](int32_t n, const Vec3&, double w) {
         support += w >= 0.1 ? 1 : 0;
         sum_a += sm.unit_a[n] * w;
         sum_b += sm.unit_b[n] * w;
@@ -266,12 +268,8 @@ MedialCurvature medial_curvature(const MedialPoints& p, const SheetSummary& shee
       double m11 = 0, m12 = 0, m22 = 0;
       Vec3 ra1{}, ra2{}, rb1{}, rb2{};
       int32_t support = 0;
-      buckets.for_each_near(p.voxel[n0], [&](int32_t n) {
-        if (p.sheet[n] != p.sheet[n0] || static_cast<size_t>(n) == n0 || dot(p.normal[n], N) < 0.5) return;
-        const Vec3 d = p.position[n] - x0;
-        const double d2 = dot(d, d);
-        if (d2 > reach2) return;
-        const double w = std::exp(-d2 * inv_two_sigma2);
+      for_each_weighted(n0, x0, [&](int32_t n, const Vec3& d, double w) {
+        if (static_cast<size_t>(n) == n0) return;
         support += w >= 0.1 ? 1 : 0;
         const double t1 = dot(d, v1), t2 = dot(d, v2);
         m11 += w * t1 * t1;
