@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "detail/cell_index.h"
 #include "medial/errors.h"
 
 namespace medial {
@@ -30,43 +31,25 @@ std::vector<BoundarySample> boundary_samples(const MedialCurvature& medial) {
 }
 
 // Samples hashed into cubic cells of edge `cell`: a ball of radius <= cell lies in the 27
-// cells around its centre's.
+// cells around its centre's (the index's wrap-around only adds candidates, which the
+// distance test drops).
 class SampleGrid {
  public:
-  SampleGrid(const std::vector<BoundarySample>& samples, double cell) : cell_(cell) {
-    entries_.reserve(samples.size());
-    for (size_t n = 0; n < samples.size(); ++n) entries_.push_back({key_of(samples[n].point), static_cast<int32_t>(n)});
-    std::sort(entries_.begin(), entries_.end(),
-              [](const Entry& a, const Entry& b) { return a.key != b.key ? a.key < b.key : a.index < b.index; });
-  }
+  SampleGrid(const std::vector<BoundarySample>& samples, double cell)
+      : cell_(cell), index_(samples.size(), [&](size_t n) { return cell_of(samples[n].point); }) {}
   template <typename Visit>
   void for_each_near(const Vec3& p, Visit&& visit) const {
-    const int64_t ci = coordinate(p.x), cj = coordinate(p.y), ck = coordinate(p.z);
-    for (int64_t di = -1; di <= 1; ++di) {
-      for (int64_t dj = -1; dj <= 1; ++dj) {
-        for (int64_t dk = -1; dk <= 1; ++dk) {
-          const uint64_t key = pack(ci + di, cj + dj, ck + dk);
-          auto it = std::lower_bound(entries_.begin(), entries_.end(), key,
-                                     [](const Entry& e, uint64_t k) { return e.key < k; });
-          for (; it != entries_.end() && it->key == key; ++it) visit(it->index);
-        }
-      }
-    }
+    const std::array<int64_t, 3> c = cell_of(p);
+    index_.for_each_around(c[0], c[1], c[2], visit);
   }
 
  private:
-  struct Entry {
-    uint64_t key;
-    int32_t index;
-  };
-  int64_t coordinate(double x) const { return static_cast<int64_t>(std::floor(x / cell_)); }
-  static uint64_t pack(int64_t i, int64_t j, int64_t k) {
-    const uint64_t m = (uint64_t{1} << 21) - 1;  // 21 bits per axis, wrapping: a collision only adds candidates
-    return ((static_cast<uint64_t>(i) & m) << 42) | ((static_cast<uint64_t>(j) & m) << 21) | (static_cast<uint64_t>(k) & m);
+  std::array<int64_t, 3> cell_of(const Vec3& p) const {
+    return {static_cast<int64_t>(std::floor(p.x / cell_)), static_cast<int64_t>(std::floor(p.y / cell_)),
+            static_cast<int64_t>(std::floor(p.z / cell_))};
   }
-  uint64_t key_of(const Vec3& p) const { return pack(coordinate(p.x), coordinate(p.y), coordinate(p.z)); }
   double cell_;
-  std::vector<Entry> entries_;
+  detail::CellIndex index_;
 };
 
 struct Tensor {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "detail/cell_index.h"
 #include "medial/errors.h"
 
 namespace medial {
@@ -14,46 +15,21 @@ namespace {
 
 // Points bucketed by voxel / bucket, so every point within `bucket` voxels of x0 lies in
 // the 27 buckets around x0's.
-
-uint64_t bucket_key(int64_t i, int64_t j, int64_t k) {
-  return (static_cast<uint64_t>(i + 1) << 42) | (static_cast<uint64_t>(j + 1) << 21) | static_cast<uint64_t>(k + 1);
-}
-
 class PointBuckets {
  public:
-  PointBuckets(const MedialPoints& points, int32_t bucket) : bucket_(bucket) {
-    entries_.reserve(points.size());
-    for (size_t n = 0; n < points.size(); ++n) {
-      const VoxelIndex& v = points.voxel[n];
-      entries_.push_back({bucket_key(v[0] / bucket_, v[1] / bucket_, v[2] / bucket_), static_cast<int32_t>(n)});
-    }
-    std::sort(entries_.begin(), entries_.end(),
-              [](const Entry& a, const Entry& b) { return a.key != b.key ? a.key < b.key : a.point < b.point; });
-  }
+  PointBuckets(const MedialPoints& points, int32_t bucket)
+      : bucket_(bucket), index_(points.size(), [&](size_t n) { return cell(points.voxel[n]); }) {}
   // Calls visit(n) for every point in the 27 buckets around voxel v, in a fixed order.
   template <typename Visit>
   void for_each_near(const VoxelIndex& v, Visit&& visit) const {
-    const int64_t bi = v[0] / bucket_, bj = v[1] / bucket_, bk = v[2] / bucket_;
-    for (int64_t di = -1; di <= 1; ++di) {
-      for (int64_t dj = -1; dj <= 1; ++dj) {
-        for (int64_t dk = -1; dk <= 1; ++dk) {
-          if (bi + di < 0 || bj + dj < 0 || bk + dk < 0) continue;
-          const uint64_t key = bucket_key(bi + di, bj + dj, bk + dk);
-          auto it = std::lower_bound(entries_.begin(), entries_.end(), key,
-                                     [](const Entry& e, uint64_t k) { return e.key < k; });
-          for (; it != entries_.end() && it->key == key; ++it) visit(it->point);
-        }
-      }
-    }
+    const std::array<int64_t, 3> c = cell(v);
+    index_.for_each_around(c[0], c[1], c[2], visit);
   }
 
  private:
-  struct Entry {
-    uint64_t key;
-    int32_t point;
-  };
+  std::array<int64_t, 3> cell(const VoxelIndex& v) const { return {v[0] / bucket_, v[1] / bucket_, v[2] / bucket_}; }
   int32_t bucket_;
-  std::vector<Entry> entries_;
+  detail::CellIndex index_;
 };
 
 Vec3 unit(const Vec3& v) { return v * (1.0 / norm(v)); }

@@ -6,39 +6,21 @@
 #include <numeric>
 #include <utility>
 
+#include "detail/cell_index.h"
 #include "medial/errors.h"
 
 namespace medial {
 
 namespace {
 
-// Voxel (i, j, k) packed so that the order of keys is the (i, j, k) order of the points.
-uint64_t voxel_key(int64_t i, int64_t j, int64_t k) {
-  return (static_cast<uint64_t>(i) << 42) | (static_cast<uint64_t>(j) << 21) | static_cast<uint64_t>(k);
-}
-
 constexpr int64_t kMaxCoordinate = (int64_t{1} << 21) - 1;
 
-// Points by voxel: one point per voxel, found by binary search in the sorted keys.
+// Points by voxel (one per voxel). The index wraps coordinates at 2^21; voxel coordinates
+// stay below that, so a neighbour outside [0, 2^21) is simply absent.
 class VoxelLookup {
  public:
-  explicit VoxelLookup(const MedialPoints& points) {
-    keys_.reserve(points.size());
-    order_.resize(points.size());
-    std::iota(order_.begin(), order_.end(), 0);
-    for (const VoxelIndex& v : points.voxel) keys_.push_back(voxel_key(v[0], v[1], v[2]));
-    std::sort(order_.begin(), order_.end(), [&](int32_t a, int32_t b) { return keys_[a] < keys_[b]; });
-    sorted_.resize(keys_.size());
-    for (size_t n = 0; n < order_.size(); ++n) sorted_[n] = keys_[order_[n]];
-  }
-  // Index of the point in voxel (i, j, k), or -1.
-  int32_t find(int64_t i, int64_t j, int64_t k) const {
-    if (i < 0 || j < 0 || k < 0 || i > kMaxCoordinate || j > kMaxCoordinate || k > kMaxCoordinate) return -1;
-    const uint64_t key = voxel_key(i, j, k);
-    const auto it = std::lower_bound(sorted_.begin(), sorted_.end(), key);
-    if (it == sorted_.end() || *it != key) return -1;
-    return order_[static_cast<size_t>(it - sorted_.begin())];
-  }
+  explicit VoxelLookup(const MedialPoints& points)
+      : index_(points.size(), [&](size_t n) { return points.voxel[n]; }) {}
   // Calls visit(p) for the point p of each of v's 26 neighbouring voxels that holds one.
   template <typename Visit>
   void for_each_neighbour(const VoxelIndex& v, Visit&& visit) const {
@@ -46,17 +28,16 @@ class VoxelLookup {
       for (int dj = -1; dj <= 1; ++dj) {
         for (int dk = -1; dk <= 1; ++dk) {
           if (di == 0 && dj == 0 && dk == 0) continue;
-          const int32_t p = find(int64_t{v[0]} + di, int64_t{v[1]} + dj, int64_t{v[2]} + dk);
-          if (p >= 0) visit(p);
+          const int64_t i = int64_t{v[0]} + di, j = int64_t{v[1]} + dj, k = int64_t{v[2]} + dk;
+          if (i < 0 || j < 0 || k < 0 || i > kMaxCoordinate || j > kMaxCoordinate || k > kMaxCoordinate) continue;
+          index_.for_each_in(i, j, k, visit);
         }
       }
     }
   }
 
  private:
-  std::vector<uint64_t> keys_;
-  std::vector<int32_t> order_;
-  std::vector<uint64_t> sorted_;
+  detail::CellIndex index_;
 };
 
 Vec3 unit(const Vec3& v) { return v * (1.0 / norm(v)); }
