@@ -45,8 +45,7 @@ using medial::Vec3;
 using medial::VoxelIndex;
 
 constexpr size_t kMaxPoints = 4096;
-constexpr int32_t kResolution = 256;   // the pipeline's default
-constexpr size_t kMaxCandidates = 192;  // detail::kMaxCandidates
+const int32_t kResolution = kPipelineDefaults.resolution;
 
 std::string mesh_path(const std::string& name) {
   if (name == "spot") return MEDIAL_SOURCE_DIR "/data/spot.obj";

@@ -7,10 +7,17 @@
 #include <string>
 #include <vector>
 
+#include "detail/candidate_cap.h"
 #include "medial/distance/distance_query.h"
+#include "medial/sample/medial_points.h"
 #include "medial/vec3.h"
 
 namespace medial_bench {
+
+// The pipeline's own settings, so the benchmarks measure the calls it makes: its default
+// options and its candidate-list cap.
+inline const medial::MedialPointsOptions kPipelineDefaults{};
+using medial::detail::kMaxCandidates;
 
 // The loaded mesh's query and its medial points, nullptr (after SkipWithError) when the mesh
 // cannot be read.

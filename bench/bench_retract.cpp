@@ -32,10 +32,9 @@ using medial::ClosestPoint;
 using medial::DistanceQuery;
 using medial::Vec3;
 
-constexpr int32_t kResolution = 256;
-constexpr int32_t kRays = 128;
-constexpr double kEpsilonRelVoxel = 0.01;
-constexpr size_t kMaxCandidates = 192;
+const int32_t kResolution = kPipelineDefaults.resolution;
+const int32_t kRays = kPipelineDefaults.rays_per_voxel;
+const double kEpsilonRelVoxel = kPipelineDefaults.epsilon_rel_voxel;
 
 struct Pair {
   Vec3 p;
