@@ -15,27 +15,15 @@ bench says so and exits 0.
 import argparse
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
 
+from bench_common import machine_description
+
 MODELS = ["three_hole_torus.off", "pear.obj", "max_planck_head.obj", "venus.off"]
-
-
-def machine_description():
-    cpu = platform.processor() or "unknown CPU"
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    return f"{cpu}, {os.cpu_count()} logical cores, {platform.system()} {platform.release()}"
 
 
 def run_once(medial, mesh, resolution, threads, workdir, stages):
