@@ -43,7 +43,11 @@ struct UnionStage {
   double quality_s = 0.0;
 };
 
-UnionStage union_stage(const DistanceQuery& query, const std::vector<Sphere>& spheres, double voxel_size) {
+// Rasterizes and meshes the union, then measures it against `reference`, which is built on
+// first use (after the union, so a grid the union refuses costs nothing more) and reused
+// for every later union on the same grid.
+UnionStage union_stage(const DistanceQuery& query, const std::vector<Sphere>& spheres, double voxel_size,
+                       std::unique_ptr<ReconstructionReference>& reference) {
   UnionStage stage;
   auto t0 = std::chrono::steady_clock::now();
   SphereUnion::Options options;
@@ -54,7 +58,10 @@ UnionStage union_stage(const DistanceQuery& query, const std::vector<Sphere>& sp
   stage.skipped = sphere_union.skipped();
   stage.union_s = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
-  stage.quality = measure_reconstruction(query, sphere_union, stage.mesh);
+  if (!reference) {
+    reference = std::make_unique<ReconstructionReference>(query, voxel_size, options.half_width_voxels);
+  }
+  stage.quality = reference->measure(sphere_union, stage.mesh);
   stage.quality_s = seconds_since(t0);
   return stage;
 }
@@ -129,7 +136,8 @@ int run_spheres(const SpheresArgs& args) {
   ProgressLine progress(args.medial.quiet);
   const int64_t steps = args.simplify ? 3 : 1;
   progress.update("union of spheres", 0, steps);
-  const UnionStage before = union_stage(*run.query, medial_spheres(points), union_voxel);
+  std::unique_ptr<ReconstructionReference> reference;
+  const UnionStage before = union_stage(*run.query, medial_spheres(points), union_voxel, reference);
 
   std::optional<SimplifyResult> simplified;
   std::optional<UnionStage> after;
@@ -142,7 +150,7 @@ int run_spheres(const SpheresArgs& args) {
     simplified = simplify_sheets(points, options);
     simplify_s = seconds_since(t0);
     progress.update("union of spheres after simplification", 2, steps);
-    after = union_stage(*run.query, medial_spheres(points, simplified->keep), union_voxel);
+    after = union_stage(*run.query, medial_spheres(points, simplified->keep), union_voxel, reference);
   }
   progress.finish();
 

@@ -336,6 +336,7 @@ SphereUnion::SphereUnion(SphereUnion&&) noexcept = default;
 SphereUnion& SphereUnion::operator=(SphereUnion&&) noexcept = default;
 
 double SphereUnion::voxel_size() const { return impl_->voxel_size; }
+double SphereUnion::half_width_voxels() const { return impl_->half_width_voxels; }
 int64_t SphereUnion::rasterized() const { return impl_->rasterized; }
 int64_t SphereUnion::skipped() const { return impl_->skipped; }
 
@@ -381,17 +382,28 @@ TriangleMesh SphereUnion::boundary_mesh() const {
   return mesh;
 }
 
-ReconstructionQuality measure_reconstruction(const DistanceQuery& surface_query,
-                                             const SphereUnion& sphere_union,
-                                             const TriangleMesh& union_mesh) {
-  const SphereUnion::Impl& u = sphere_union.impl();
-  const TriangleMesh& surface = surface_query.mesh();
-  ReconstructionQuality q;
-  q.voxel_size = u.voxel_size;
-  q.union_mesh_triangles = static_cast<int64_t>(union_mesh.triangles.size());
+struct ReconstructionReference::Impl {
+  const DistanceQuery* surface_query = nullptr;
+  double voxel_size = 0.0;
+  double half_width_voxels = 0.0;
+  openvdb::FloatGrid::Ptr solid;  // the solid's narrow-band level set
+  double solid_volume = 0.0;
+};
 
-  // Volumes. The solid gets the union's transform (the same voxel lattice, as CSG needs) and
-  // the same half width, so both level sets share one background value.
+ReconstructionReference::ReconstructionReference(const DistanceQuery& surface_query, double voxel_size,
+                                                 double half_width_voxels)
+    : impl_(std::make_unique<Impl>()) {
+  if (!(std::isfinite(voxel_size) && voxel_size > 0.0) || !(half_width_voxels >= 2.0)) {
+    throw InvalidInputError("ReconstructionReference: voxel_size must be > 0 and half_width_voxels >= 2");
+  }
+  initialize_openvdb();
+  Impl& r = *impl_;
+  r.surface_query = &surface_query;
+  r.voxel_size = voxel_size;
+  r.half_width_voxels = half_width_voxels;
+  // The union's transform (the same voxel lattice, as CSG needs) and the same half width, so
+  // both level sets share one background value.
+  const TriangleMesh& surface = surface_query.mesh();
   std::vector<openvdb::Vec3s> points;
   points.reserve(surface.vertices.size());
   for (const Vec3& v : surface.vertices) {
@@ -403,10 +415,40 @@ ReconstructionQuality measure_reconstruction(const DistanceQuery& surface_query,
     triangles.emplace_back(static_cast<openvdb::Index32>(t[0]), static_cast<openvdb::Index32>(t[1]),
                            static_cast<openvdb::Index32>(t[2]));
   }
-  const openvdb::FloatGrid::Ptr solid = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(
-      u.grid->transform(), points, triangles, static_cast<float>(u.half_width_voxels));
-  solid->setGridClass(openvdb::GRID_LEVEL_SET);
-  q.solid_volume = level_set_volume(*solid);
+  r.solid = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(
+      *openvdb::math::Transform::createLinearTransform(voxel_size), points, triangles,
+      static_cast<float>(half_width_voxels));
+  r.solid->setGridClass(openvdb::GRID_LEVEL_SET);
+  r.solid_volume = level_set_volume(*r.solid);
+}
+
+ReconstructionReference::~ReconstructionReference() = default;
+ReconstructionReference::ReconstructionReference(ReconstructionReference&&) noexcept = default;
+ReconstructionReference& ReconstructionReference::operator=(ReconstructionReference&&) noexcept = default;
+
+ReconstructionQuality measure_reconstruction(const DistanceQuery& surface_query,
+                                             const SphereUnion& sphere_union,
+                                             const TriangleMesh& union_mesh) {
+  const SphereUnion::Impl& u = sphere_union.impl();
+  return ReconstructionReference(surface_query, u.voxel_size, u.half_width_voxels).measure(sphere_union, union_mesh);
+}
+
+ReconstructionQuality ReconstructionReference::measure(const SphereUnion& sphere_union,
+                                                       const TriangleMesh& union_mesh) const {
+  const SphereUnion::Impl& u = sphere_union.impl();
+  const Impl& r = *impl_;
+  if (u.voxel_size != r.voxel_size || u.half_width_voxels != r.half_width_voxels) {
+    throw InvalidInputError("ReconstructionReference: the union's grid differs from the reference's");
+  }
+  const DistanceQuery& surface_query = *r.surface_query;
+  const TriangleMesh& surface = surface_query.mesh();
+  ReconstructionQuality q;
+  q.voxel_size = u.voxel_size;
+  q.union_mesh_triangles = static_cast<int64_t>(union_mesh.triangles.size());
+
+  // Volumes.
+  const openvdb::FloatGrid::Ptr& solid = r.solid;
+  q.solid_volume = r.solid_volume;
   q.union_volume = level_set_volume(*u.grid);
   if (u.grid->activeVoxelCount() > 0 && solid->activeVoxelCount() > 0) {
     // The Copy variant leaves both inputs untouched (csgIntersection steals from its second

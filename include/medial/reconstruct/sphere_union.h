@@ -40,6 +40,7 @@ class SphereUnion {
   SphereUnion& operator=(SphereUnion&&) noexcept;
 
   double voxel_size() const;
+  double half_width_voxels() const;
   int64_t rasterized() const;  // balls in the level set
   int64_t skipped() const;     // balls below min_radius_voxels
   double volume() const;       // of the level set's interior, model units^3
@@ -79,5 +80,22 @@ struct ReconstructionQuality {
 // sphere_union.boundary_mesh() (passed in so a caller that writes it computes it once).
 ReconstructionQuality measure_reconstruction(const DistanceQuery& surface_query, const SphereUnion& sphere_union,
                                              const TriangleMesh& union_mesh);
+
+// The input solid as measure_reconstruction sees it, built once for a union grid (voxel size
+// and half width), so that several unions on that grid (before and after simplification) are
+// measured without rebuilding the solid's level set. Keeps a reference to surface_query.
+class ReconstructionReference {
+ public:
+  ReconstructionReference(const DistanceQuery& surface_query, double voxel_size, double half_width_voxels);
+  ~ReconstructionReference();
+  ReconstructionReference(ReconstructionReference&&) noexcept;
+  ReconstructionReference& operator=(ReconstructionReference&&) noexcept;
+  // Throws InvalidInputError when the union's grid is not the reference's.
+  ReconstructionQuality measure(const SphereUnion& sphere_union, const TriangleMesh& union_mesh) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace medial
