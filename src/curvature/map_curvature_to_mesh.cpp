@@ -169,8 +169,10 @@ MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurv
   // Sphere caps: a connected component of the mesh without any measured or propagated vertex
   // (so no sample anywhere on it) whose vertices all lie on one medial ball.
   const double cap_tolerance = options.cap_tolerance_rel_sigma * smoothing;
-  std::vector<int32_t> component(n_vertices, -1);
-  for (size_t seed = 0; seed < n_vertices && cap_tolerance > 0.0; ++seed) {
+  const bool any_unreached = std::any_of(out.source.begin(), out.source.end(),
+                                        [](CurvatureSource s) { return s == CurvatureSource::None; });
+  std::vector<int32_t> component(any_unreached ? n_vertices : 0, -1);
+  for (size_t seed = 0; any_unreached && seed < n_vertices && cap_tolerance > 0.0; ++seed) {
     if (component[seed] >= 0) continue;
     std::vector<size_t> members{seed};
     component[seed] = static_cast<int32_t>(seed);
