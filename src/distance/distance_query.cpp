@@ -361,7 +361,10 @@ DistanceQuery::DistanceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<
   // 2^-24 * max_abs each; 1e-6 * (max_abs + diag) covers all of them with room.
   m.cull_margin = 1e-6 * (max_abs + m.box.diagonal());
 
-  m.device = rtcNewDevice("threads=1,set_affinity=0");
+  // No "threads=N": with TBB tasking Embree turns it into a process-wide
+  // tbb::global_control for the device's lifetime, and "threads=1" made every parallel
+  // loop of the pipeline run on one thread.
+  m.device = rtcNewDevice("set_affinity=0");
   if (!m.device) throw NumericalError("Embree: could not create a device");
   m.scene = rtcNewScene(m.device);
   rtcSetSceneBuildQuality(m.scene, RTC_BUILD_QUALITY_HIGH);
