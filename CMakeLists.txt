@@ -41,6 +41,8 @@ add_library(medial
   src/detect/detect_medial_voxels.cpp
   src/sample/retract.cpp
   src/sample/medial_points.cpp
+  src/sample/medial_candidate.cpp
+  src/sample/lattice_sampler.cpp
   src/output/write_points_ply.cpp
   src/output/atomic_file.cpp
   src/output/write_mesh.cpp

@@ -16,6 +16,12 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 nlohmann::json to_json(const Vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); }
 
+nlohmann::json to_json(const QueryCounts& q) {
+  return {{"closest_bvh", q.closest_bvh},       {"closest_list", q.closest_list},
+          {"emptiness_bvh", q.emptiness_bvh},   {"emptiness_list", q.emptiness_list},
+          {"candidate_lists", q.candidate_lists}, {"total", q.total()}};
+}
+
 namespace {
 
 nlohmann::json mesh_json(const PreparedMesh& prepared, const std::string& path) {
@@ -64,6 +70,11 @@ void add_medial_options(CLI::App* app, MedialArgs& args) {
   app->add_option("--choice", args.choice, "Which salient point a voxel keeps: first (in sample order) or max-angle")
       ->default_val(args.choice)
       ->check(CLI::IsMember({"first", "max-angle"}));
+  app->add_option("--sampler", args.sampler,
+                  "How flagged voxels are searched: lattice (rays from voxel centres and corners, binned "
+                  "into the voxel they reach) or sphere (the paper's rays from each voxel's sphere)")
+      ->default_val(args.sampler)
+      ->check(CLI::IsMember({"lattice", "sphere"}));
   app->add_option("--samples-per-sphere", args.options.detect.samples_per_sphere,
                   "m, flux samples on each voxel's sphere")
       ->default_val(defaults.detect.samples_per_sphere);
@@ -83,6 +94,10 @@ void add_medial_options(CLI::App* app, MedialArgs& args) {
                   "min-object-angle (0: use the flux threshold)")
       ->default_val(defaults.detect.corner_spread_rel_angle)
       ->check(CLI::Range(0.0, 1.0));
+  app->add_option("--coarse-spread-levels", args.options.detect.coarse_spread_levels,
+                  "Levels above the finest where the corner spread test replaces the flux (0: flux on all)")
+      ->default_val(defaults.detect.coarse_spread_levels)
+      ->check(CLI::Range(0, 8));
   app->add_option("--coarse-sphere-scale", args.options.detect.coarse_sphere_scale,
                   "Coarse levels: flux sphere radius as a multiple of the voxel's circumsphere")
       ->default_val(defaults.detect.coarse_sphere_scale)
@@ -118,6 +133,7 @@ MedialRun run_medial_pipeline(const MedialArgs& args) {
   run.options.epsilon = args.epsilon;
   run.options.min_radius = args.min_radius;
   run.options.choice = args.choice == "max-angle" ? PointChoice::LargestObjectAngle : PointChoice::FirstAccepted;
+  run.options.sampler = args.sampler == "sphere" ? Sampler::SphereRays : Sampler::LatticeRays;
   run.options.validate();  // before the (possibly long) read
   args.sheets.validate();
 
@@ -154,6 +170,7 @@ nlohmann::json medial_report(const MedialRun& run, const MedialArgs& args, const
                       {"flux_tested", s.flux_tested},
                       {"pruned_not_salient", s.pruned},
                       {"count_only", s.count_only},
+                      {"low_corner_spread", s.low_spread},
                       {"flagged", s.flagged}});
   }
   const RejectionCounts& rej = result.rejected;
@@ -175,10 +192,12 @@ nlohmann::json medial_report(const MedialRun& run, const MedialArgs& args, const
             {"epsilon_rel_voxel", result.epsilon / result.voxel_size},
             {"min_object_angle", options.min_object_angle},
             {"min_radius", result.min_radius},
+            {"sampler", args.sampler},
             {"choice", args.choice},
             {"samples_per_sphere", d.samples_per_sphere},
             {"rays_per_voxel", options.rays_per_voxel},
             {"start_level", d.start_level},
+            {"coarse_spread_levels", d.coarse_spread_levels},
             {"coarse_flux_threshold", d.coarse_flux_threshold},
             {"final_flux_threshold", d.final_flux_threshold},
             {"coarse_sphere_scale", d.coarse_sphere_scale},
@@ -202,6 +221,9 @@ nlohmann::json medial_report(const MedialRun& run, const MedialArgs& args, const
            {{"found", result.points.size()},
             {"voxels_without_point", result.voxels_without_point},
             {"retractions", result.retractions},
+            {"rays", result.rays},
+            {"list_overflows", result.list_overflows},
+            {"filled_voxels", result.filled_voxels},
             {"rejected",
              {{"sample_outside", rej.sample_outside},
               {"no_reentry", rej.no_reentry},
@@ -210,7 +232,8 @@ nlohmann::json medial_report(const MedialRun& run, const MedialArgs& args, const
               {"too_close_to_boundary", rej.too_close_to_boundary},
               {"outside_voxel", rej.outside_voxel},
               {"not_salient", rej.not_salient},
-              {"below_precision", rej.below_precision}}}}},
+              {"below_precision", rej.below_precision},
+              {"not_kept", rej.not_kept}}}}},
           {"sheets",
            {{"sheets", run.sheets.sheets},
             {"tiny_sheets", run.sheets.tiny_sheets},
@@ -224,7 +247,17 @@ nlohmann::json medial_report(const MedialRun& run, const MedialArgs& args, const
             {"bvh", run.bvh_s},
             {"detect", result.times.detect_s},
             {"retract", result.times.retract_s},
-            {"sheets", run.sheets_s}}}};
+            {"fill", result.times.fill_s},
+            {"sheets", run.sheets_s}}},
+          {"queries",
+           {{"detect", to_json(result.queries.detect)},
+            {"retract", to_json(result.queries.retract)},
+            {"fill", to_json(result.queries.fill)},
+            {"per_point", result.points.size() == 0
+                              ? nlohmann::json(nullptr)
+                              : nlohmann::json(static_cast<double>(result.queries.detect.total() +
+                                                                   result.queries.retract.total()) /
+                                               static_cast<double>(result.points.size()))}}}};
 }
 
 void write_report(const std::string& path, nlohmann::json report, double write_s, double total_s) {

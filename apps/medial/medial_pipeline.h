@@ -28,6 +28,7 @@ struct MedialArgs {
   std::optional<double> epsilon;
   std::optional<double> min_radius;
   std::string choice = "first";
+  std::string sampler = "lattice";
   int threads = 0;
   bool quiet = false;
 };

@@ -16,6 +16,7 @@
 #include "medial/detect/sphere_directions.h"
 #include "medial/distance/distance_query.h"
 #include "detail/candidate_cap.h"
+#include "detail/lattice_feet.h"
 #include "medial/errors.h"
 
 namespace medial {
@@ -43,6 +44,9 @@ void DetectOptions::validate() const {
   }
   if (!(corner_spread_rel_angle >= 0.0 && corner_spread_rel_angle <= 1.0)) {
     throw InvalidInputError("detect.corner_spread_rel_angle must be in [0, 1]");
+  }
+  if (coarse_spread_levels < 0 || coarse_spread_levels > 8) {
+    throw InvalidInputError("detect.coarse_spread_levels must be in [0, 8]");
   }
   if (!(coarse_sphere_scale >= 1.0 && coarse_sphere_scale <= 2.0)) {
     throw InvalidInputError("detect.coarse_sphere_scale must be in [1, 2]");
@@ -76,6 +80,8 @@ double inward_flux(const DistanceQuery& query, const Vec3& c, double rho, const 
   return inward_flux(directions, samples, feet);
 }
 
+double flux_object_angle(double flux_threshold) { return std::asin(std::min(1.0, 2.0 * flux_threshold)); }
+
 bool normals_within_cone(const std::vector<Vec3>& face_normals, const std::vector<int32_t>& triangles,
                          double max_angle) {
   if (triangles.empty() || !(max_angle > 0.0)) return false;
@@ -101,6 +107,7 @@ enum class Verdict : uint8_t {
   Flux,       // flux computed; flagged when above the threshold
   Pruned,     // provably no salient point; still subdivided when crossing, to count
   CountOnly,  // under a pruned voxel: only counted
+  LowSpread,  // the corner gradients agree: no salient sheet expected, counted, dropped
 };
 
 // A voxel to examine and whether it still searches for medial points.
@@ -120,14 +127,26 @@ struct Evaluation {
   bool corner_test = false;      // finest level: the corner spread test decides
 };
 
-Evaluation evaluate(const DistanceQuery& query, const VoxelGrid& grid, int32_t level, const Task& task,
+// Whether a coarse voxel takes the corner spread test in place of the flux: its ball is
+// inside the solid and it is one of the DetectOptions::coarse_spread_levels levels above
+// the finest.
+bool takes_spread_test(const VoxelGrid& grid, int32_t level, const Task& task, const ClosestPoint& cc,
+                       const DetectOptions& options) {
+  const double rho = grid.circumradius(level);
+  return task.search && level < grid.finest_level && level >= grid.finest_level - options.coarse_spread_levels &&
+         options.corner_spread_rel_angle > 0.0 && cc.inside && cc.distance >= rho;
+}
+
+// `cc`: B(c) of the voxel's centre. `spread`: for a voxel that takes_spread_test(), whether
+// its corner gradients spread.
+Evaluation evaluate(const DistanceQuery& query, const VoxelGrid& grid, int32_t level, bool block_level,
+                    const Task& task, const ClosestPoint& cc, bool spread_tested, bool spread,
                     const DetectOptions& options, const SalienceBounds& salience,
                     const std::vector<Vec3>& directions, CandidateSet& candidates) {
   const bool finest = level == grid.finest_level;
   const Vec3 c = grid.center(level, task.voxel);
   const double rho = grid.circumradius(level);
   const double rho_test = finest ? rho : rho * options.coarse_sphere_scale;
-  const ClosestPoint cc = query.closest_point(c);
   Evaluation e;
   e.interior_centre = finest && cc.inside;
   e.centre = cc;
@@ -140,6 +159,10 @@ Evaluation evaluate(const DistanceQuery& query, const VoxelGrid& grid, int32_t l
     e.subdivide = !finest && !all_inside && !all_outside;
     e.search = false;
     if (!finest && all_inside) e.verdict = Verdict::Interior;
+    return e;
+  }
+  if (spread_tested && !spread) {
+    e.verdict = Verdict::LowSpread;
     return e;
   }
   if (finest && all_inside && options.corner_spread_rel_angle > 0.0 && cc.distance + rho < salience.min_radius) {
@@ -170,6 +193,13 @@ Evaluation evaluate(const DistanceQuery& query, const VoxelGrid& grid, int32_t l
     e.subdivide = true;
     return e;
   }
+  if (block_level || spread_tested) {
+    // Decided by the corner gradients (a block's children by their own, in the lattice
+    // sampler): 8 shared corners cost less than the flux's 128 samples.
+    e.verdict = Verdict::Flux;
+    e.subdivide = true;
+    return e;
+  }
   e.flux = inward_flux(query, c, rho_test, directions, listed ? &candidates : nullptr);
   e.verdict = Verdict::Flux;
   e.subdivide = e.flux > options.coarse_flux_threshold;
@@ -179,10 +209,14 @@ Evaluation evaluate(const DistanceQuery& query, const VoxelGrid& grid, int32_t l
 
 }  // namespace
 
-DetectResult detect_medial_voxels(const DistanceQuery& query, const VoxelGrid& grid, const DetectOptions& options,
-                                  const SalienceBounds& salience, const ProgressCallback& progress) {
+namespace {
+DetectResult detect_to_level(const DistanceQuery& query, const VoxelGrid& grid, const DetectOptions& options,
+                             const SalienceBounds& salience, const ProgressCallback& progress, int32_t last_level) {
   options.validate();
   const std::vector<Vec3> directions = sphere_directions(options.samples_per_sphere);
+  const double spread_angle = options.corner_spread_rel_angle * 2.0 * salience.min_object_angle;
+  const double flux_spread_angle =
+      options.corner_spread_rel_angle * 2.0 * flux_object_angle(options.final_flux_threshold);
   DetectResult result;
   result.grid = grid;
 
@@ -196,8 +230,9 @@ DetectResult detect_medial_voxels(const DistanceQuery& query, const VoxelGrid& g
         for (int32_t k = 0; k < n; ++k) current.push_back({{i, j, k}, true});
   }
 
-  for (int32_t level = first_level; level <= grid.finest_level; ++level) {
+  for (int32_t level = first_level; level <= last_level; ++level) {
     const bool finest = level == grid.finest_level;
+    const bool block_level = level == last_level && !finest;
     const std::string stage = "detect level " + std::to_string(level) + "/" + std::to_string(grid.finest_level);
     DetectLevelStats stats;
     stats.level = level;
@@ -206,14 +241,39 @@ DetectResult detect_medial_voxels(const DistanceQuery& query, const VoxelGrid& g
     std::vector<Task> next;
     // Evaluate a batch in parallel, then fold it in voxel order: memory stays one batch.
     std::vector<Evaluation> eval(std::min(current.size(), kBatch));
+    std::vector<ClosestPoint> centre(eval.size());
+    std::vector<uint8_t> spread_tested(eval.size());
+    std::vector<VoxelIndex> batch_voxels;
     for (size_t begin = 0; begin < current.size(); begin += kBatch) {
       const size_t end = std::min(current.size(), begin + kBatch);
+      // B(c) of every centre, then the shared corners of the voxels that take the spread
+      // test, then the rest of the evaluation.
+      tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 16), [&](const tbb::blocked_range<size_t>& r) {
+        int32_t hint = -1;
+        for (size_t n = r.begin(); n != r.end(); ++n) {
+          centre[n - begin] = query.closest_point(grid.center(level, current[n].voxel), hint);
+          hint = centre[n - begin].triangle;
+          spread_tested[n - begin] =
+              takes_spread_test(grid, level, current[n], centre[n - begin], options) ? 1 : 0;
+        }
+      });
+      batch_voxels.clear();
+      for (size_t n = begin; n < end; ++n) batch_voxels.push_back(current[n].voxel);
+      spread_tested.resize(end - begin);
+      const detail::LatticeFeet corners(query, grid, level, batch_voxels, spread_tested);
       tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 16), [&](const tbb::blocked_range<size_t>& r) {
         CandidateSet candidates;
         for (size_t n = r.begin(); n != r.end(); ++n) {
-          eval[n - begin] = evaluate(query, grid, level, current[n], options, salience, directions, candidates);
+          const bool tested = spread_tested[n - begin] != 0;
+          // Where a point may be salient by radius alone, the flux threshold's object angle.
+          const bool small_radius = centre[n - begin].distance + grid.circumradius(level) < salience.min_radius;
+          const bool spread =
+              tested && corners.spread(current[n].voxel, small_radius ? spread_angle : flux_spread_angle);
+          eval[n - begin] = evaluate(query, grid, level, block_level, current[n], centre[n - begin], tested, spread,
+                                     options, salience, directions, candidates);
         }
       });
+      spread_tested.resize(std::min(current.size(), kBatch));
       for (size_t n = begin; n < end; ++n) {
         const Evaluation& e = eval[n - begin];
         switch (e.verdict) {
@@ -223,6 +283,10 @@ DetectResult detect_medial_voxels(const DistanceQuery& query, const VoxelGrid& g
           case Verdict::Flux: break;
           case Verdict::Pruned: ++stats.pruned; break;
           case Verdict::CountOnly: ++stats.count_only; break;
+          case Verdict::LowSpread:
+            ++stats.low_spread;
+            result.interior_voxels += finest_per_voxel;
+            break;
         }
         if (!std::isnan(e.flux)) ++stats.flux_tested;
         if (e.verdict == Verdict::Pruned && !finest && !e.subdivide) result.interior_voxels += finest_per_voxel;
@@ -234,6 +298,10 @@ DetectResult detect_medial_voxels(const DistanceQuery& query, const VoxelGrid& g
           result.crossing.push_back(e.verdict == Verdict::Crossing ? 1 : 0);
           result.centre_feet.push_back(e.centre);
           result.corner_test.push_back(e.corner_test ? 1 : 0);
+        } else if (block_level) {
+          result.blocks.push_back(current[n].voxel);
+          result.block_feet.push_back(e.centre);
+          result.block_search.push_back(e.search ? 1 : 0);
         } else {
           const VoxelIndex& v = current[n].voxel;
           for (int32_t child = 0; child < 8; ++child) {
@@ -244,11 +312,25 @@ DetectResult detect_medial_voxels(const DistanceQuery& query, const VoxelGrid& g
       if (progress) progress(stage, static_cast<int64_t>(end), static_cast<int64_t>(current.size()));
     }
     result.levels.push_back(stats);
-    if (finest) break;
+    if (finest || block_level) break;
     std::sort(next.begin(), next.end());
     current = std::move(next);
   }
   return result;
+}
+}  // namespace
+
+DetectResult detect_medial_voxels(const DistanceQuery& query, const VoxelGrid& grid, const DetectOptions& options,
+                                  const SalienceBounds& salience, const ProgressCallback& progress) {
+  return detect_to_level(query, grid, options, salience, progress, grid.finest_level);
+}
+
+DetectResult detect_medial_blocks(const DistanceQuery& query, const VoxelGrid& grid, const DetectOptions& options,
+                                  const SalienceBounds& salience, const ProgressCallback& progress) {
+  if (grid.finest_level - 1 < std::min(options.start_level, grid.finest_level)) {
+    throw InvalidInputError("detect.start_level must be below the finest level for block detection");
+  }
+  return detect_to_level(query, grid, options, salience, progress, grid.finest_level - 1);
 }
 
 }  // namespace medial

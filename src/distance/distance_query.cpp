@@ -15,9 +15,12 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cfloat>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <string>
 #include <unordered_map>
 
@@ -403,8 +406,66 @@ const BoundingBox& DistanceQuery::bbox() const { return impl_->box; }
 const std::vector<Vec3>& DistanceQuery::face_normals() const { return impl_->face_normal; }
 
 namespace {
+
+// Per-thread query counters: relaxed atomics written only by their thread (plain moves on
+// x86, no lock), registered so that query_counts() can sum them; a thread that ends folds
+// its counts into `retired`.
+enum Counter { kClosestBvh, kClosestList, kEmptinessBvh, kEmptinessList, kCandidateLists, kCounters };
+
+struct CounterRegistry;
+CounterRegistry& registry();
+
+struct ThreadCounters {
+  std::array<std::atomic<int64_t>, kCounters> value{};
+  ThreadCounters();
+  ~ThreadCounters();
+  void bump(Counter c) { value[c].store(value[c].load(std::memory_order_relaxed) + 1, std::memory_order_relaxed); }
+};
+
+struct CounterRegistry {
+  std::mutex mutex;
+  std::vector<const ThreadCounters*> live;
+  std::array<int64_t, kCounters> retired{};
+};
+
+CounterRegistry& registry() {
+  static CounterRegistry* r = new CounterRegistry;  // never destroyed: threads may end after main
+  return *r;
+}
+
+ThreadCounters::ThreadCounters() {
+  std::lock_guard<std::mutex> lock(registry().mutex);
+  registry().live.push_back(this);
+}
+
+ThreadCounters::~ThreadCounters() {
+  CounterRegistry& r = registry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  for (int c = 0; c < kCounters; ++c) r.retired[static_cast<size_t>(c)] += value[static_cast<size_t>(c)].load();
+  r.live.erase(std::find(r.live.begin(), r.live.end(), this));
+}
+
+void count(Counter c) {
+  thread_local ThreadCounters counters;
+  counters.bump(c);
+}
+
+}  // namespace
+
+QueryCounts query_counts() {
+  CounterRegistry& r = registry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  std::array<int64_t, kCounters> sum = r.retired;
+  for (const ThreadCounters* t : r.live) {
+    for (size_t c = 0; c < sum.size(); ++c) sum[c] += t->value[c].load(std::memory_order_relaxed);
+  }
+  return {sum[kClosestBvh], sum[kClosestList], sum[kEmptinessBvh], sum[kEmptinessList], sum[kCandidateLists]};
+}
+
+namespace {
 ClosestPoint run_closest(const DistanceQuery::Impl& impl, const Vec3& p, double initial_radius,
                          RTCScene scene) {
+  count(kClosestBvh);
   ClosestSearch search{&impl, p, std::numeric_limits<double>::infinity(), -1, {}};
   point_query(scene, p, initial_radius, closest_callback, &search);
   ClosestPoint cp;
@@ -433,6 +494,7 @@ ClosestPoint DistanceQuery::closest_point(const Vec3& p, int32_t hint_triangle) 
 }
 
 ClosestPoint DistanceQuery::closest_point(const Vec3& p, const CandidateSet& candidates) const {
+  count(kClosestList);
   const Impl& m = *impl_;
   // d(p, f) >= d(c, f) - |p - c|: once that bound passes the best distance (padded for
   // rounding), no later candidate can be closer or tie.
@@ -473,6 +535,7 @@ std::vector<ClosestPoint> DistanceQuery::closest_points(const std::vector<Vec3>&
 }
 
 bool DistanceQuery::candidates(const Vec3& c, double radius, size_t max_count, CandidateSet& out) const {
+  count(kCandidateLists);
   const Impl& m = *impl_;
   out.center = c;
   out.triangles.clear();
@@ -500,6 +563,7 @@ bool DistanceQuery::closer_than(const Vec3& p, double radius, const CandidateSet
   const Impl& m = *impl_;
   if (!(radius > 0.0)) return false;
   const double radius2 = radius * radius;
+  count(candidates ? kEmptinessList : kEmptinessBvh);
   if (candidates) {
     const double offset = distance(p, candidates->center) + m.cull_margin;
     for (size_t k = 0; k < candidates->triangles.size(); ++k) {

@@ -21,10 +21,13 @@
 #include <string>
 
 #include "detail/candidate_cap.h"
+#include "detail/lattice_feet.h"
 #include "medial/detect/sphere_directions.h"
 #include "medial/distance/distance_query.h"
 #include "medial/errors.h"
 #include "medial/sample/retract.h"
+#include "lattice_sampler.h"
+#include "medial_candidate.h"
 
 namespace medial {
 
@@ -36,25 +39,10 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-struct Candidate {
-  Vec3 x;
-  double r = 0.0;
-  double theta = 0.0;
-  Vec3 ua;
-  Vec3 ub;
-};
-
-struct Resolved {
-  double epsilon;
-  double min_radius;
-  double foot_tolerance;
-  double slack;
-};
-
-struct VoxelCounts {
-  RejectionCounts rejected;
-  int64_t retractions = 0;
-};
+using detail::Candidate;
+using detail::certify;
+using Resolved = detail::Tolerances;
+using VoxelCounts = detail::SampleCounts;
 
 struct VoxelOutcome {
   std::optional<Candidate> point;
@@ -77,74 +65,9 @@ std::vector<Vec3> sample_directions(const std::vector<Vec3>& flux_directions) {
   return dirs;
 }
 
-// grad D at the finest grid's corners, computed once for all the voxels that share them
-// (8 voxels per corner), in a fixed order: the corner spread test costs one closest point
-// per voxel instead of eight.
-class CornerGradients {
- public:
-  CornerGradients(const DistanceQuery& query, const VoxelGrid& grid, const std::vector<VoxelIndex>& voxels,
-                  const std::vector<uint8_t>& use) {
-    for (size_t n = 0; n < voxels.size(); ++n) {
-      if (!use[n]) continue;
-      for (int corner = 0; corner < 8; ++corner) keys_.push_back(key(voxels[n], corner));
-    }
-    std::sort(keys_.begin(), keys_.end());
-    keys_.erase(std::unique(keys_.begin(), keys_.end()), keys_.end());
-    gradient_.resize(keys_.size());
-    valid_.resize(keys_.size());
-    const double s = 1.0 / std::sqrt(3.0);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, keys_.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
-      int32_t hint = -1;
-      for (size_t n = r.begin(); n != r.end(); ++n) {
-        const uint64_t k = keys_[n];
-        const VoxelIndex v{static_cast<int32_t>(k >> 42), static_cast<int32_t>((k >> 21) & kMask),
-                           static_cast<int32_t>(k & kMask)};
-        // The corner as the sphere sample of the voxel below-left of it.
-        const Vec3 p = grid.center(grid.finest_level, {v[0] - 1, v[1] - 1, v[2] - 1}) +
-                       grid.circumradius(grid.finest_level) * Vec3{s, s, s};
-        const ClosestPoint cp = query.closest_point(p, hint);
-        hint = cp.triangle;
-        valid_[n] = cp.inside && cp.distance > 0.0;
-        gradient_[n] = valid_[n] ? (p - cp.point) / cp.distance : Vec3{};
-      }
-    });
-  }
-
-  size_t size() const { return keys_.size(); }
-
-  // Whether grad D at the voxel's inside corners spreads by more than `min_angle`.
-  bool spread(const VoxelIndex& v, double min_angle) const {
-    Vec3 g[8];
-    int n = 0;
-    for (int corner = 0; corner < 8; ++corner) {
-      const auto it = std::lower_bound(keys_.begin(), keys_.end(), key(v, corner));
-      if (it == keys_.end() || *it != key(v, corner)) throw NumericalError("corner gradient missing (a bug)");
-      const auto at = static_cast<size_t>(it - keys_.begin());
-      if (valid_[at]) g[n++] = gradient_[at];
-    }
-    const double max_cos = std::cos(min_angle);
-    for (int i = 0; i < n; ++i)
-      for (int j = i + 1; j < n; ++j)
-        if (dot(g[i], g[j]) < max_cos) return true;
-    return false;
-  }
-
- private:
-  static constexpr uint64_t kMask = (uint64_t{1} << 21) - 1;
-  static uint64_t key(const VoxelIndex& v, int corner) {
-    const auto i = static_cast<uint64_t>(v[0] + (corner >> 2));
-    const auto j = static_cast<uint64_t>(v[1] + ((corner >> 1) & 1));
-    const auto k = static_cast<uint64_t>(v[2] + (corner & 1));
-    return (i << 42) | (j << 21) | k;
-  }
-  std::vector<uint64_t> keys_;
-  std::vector<Vec3> gradient_;
-  std::vector<uint8_t> valid_;
-};
-
 // `directions`: sample_directions(), the 8 corners then the m flux directions.
 VoxelOutcome sample_voxel(const DistanceQuery& query, const VoxelGrid& grid, const VoxelIndex& v,
-                          const ClosestPoint& cc, bool crossing, bool spread_applies, const CornerGradients& corners,
+                          const ClosestPoint& cc, bool crossing, bool spread_applies, const detail::LatticeFeet& corners,
                           const std::vector<Vec3>& directions, const MedialPointsOptions& options,
                           const Resolved& resolved, CandidateSet& candidates, std::vector<Vec3>& samples,
                           std::vector<ClosestPoint>& feet, VoxelCounts& counts) {
@@ -216,47 +139,13 @@ VoxelOutcome sample_voxel(const DistanceQuery& query, const VoxelGrid& grid, con
     const RetractResult rr =
         retract(query, p, cp, q, cq, resolved.epsilon, resolved.foot_tolerance, resolved.slack, list);
     ++counts.retractions;
-    if (!rr.far_end_inside) {
-      ++rej.far_end_outside;
-      continue;
-    }
-    const double r = rr.near_foot.distance;
-    if (r < 2.0 * resolved.epsilon) {
-      ++rej.too_close_to_boundary;
-      continue;
-    }
-    if (!grid.contains(v, rr.point)) {
+    if (!grid.contains(v, rr.point) && rr.far_end_inside && !(rr.near_foot.distance < 2.0 * resolved.epsilon)) {
       ++rej.outside_voxel;
       continue;
     }
-    Candidate cand;
-    cand.x = rr.point;
-    cand.r = r;
-    cand.ua = rr.near_foot.point - rr.point;
-    // The second spoke is the paper's grad D(q) direction, -(B(q) - q)/|B(q) - q| reversed,
-    // given length r and based at x (spec 3.3; q is within epsilon past the sheet). Both
-    // spokes are then true spokes of points of the ball, so the prune's bound on theta
-    // (SalienceBounds) covers the theta computed here.
-    const Vec3 far_spoke = rr.far_foot.point - rr.far_point;
-    const double far_len = norm(far_spoke);
-    if (!(far_len > 0.0)) {
-      ++rej.too_close_to_boundary;
-      continue;
-    }
-    cand.ub = far_spoke * (r / far_len);
-    // atan2 of |sin| and cos keeps full precision near theta = 0 and pi/2.
-    cand.theta = 0.5 * std::atan2(norm(cross(cand.ua, cand.ub)), dot(cand.ua, cand.ub));
-    if (!(cand.theta >= options.min_object_angle || r >= resolved.min_radius)) {
-      ++rej.not_salient;
-      continue;
-    }
-    // RETRACT's test flips slack / (2 sin^2 theta) past the sheet: keep that well inside
-    // epsilon, or the point is not certified (only near-flat sheets, accepted by radius).
-    const double sin_theta = std::sin(cand.theta);
-    if (!(resolved.slack < 0.02 * resolved.epsilon * sin_theta * sin_theta)) {
-      ++rej.below_precision;
-      continue;
-    }
+    const std::optional<Candidate> certified = certify(rr, options, resolved, rej);
+    if (!certified) continue;
+    const Candidate& cand = *certified;
     if (options.choice == PointChoice::FirstAccepted) {
       best = cand;
       return outcome;
@@ -312,16 +201,27 @@ MedialPointsResult find_medial_points(const DistanceQuery& query, const MedialPo
   const Resolved resolved{result.epsilon, result.min_radius, result.foot_tolerance, retract_slack(query)};
 
   auto t0 = std::chrono::steady_clock::now();
+  const QueryCounts q0 = query_counts();
   const SalienceBounds salience{options.min_object_angle, result.min_radius};
+  tbb::enumerable_thread_specific<VoxelCounts> counts;
+  if (options.sampler == Sampler::LatticeRays) {
+    DetectOptions detect = options.detect;
+    detect.start_level = std::min(detect.start_level, grid.finest_level - 1);
+    result.detect = detect_medial_blocks(query, grid, detect, salience, progress);
+    result.times.detect_s = seconds_since(t0);
+    result.queries.detect = query_counts() - q0;
+    t0 = std::chrono::steady_clock::now();
+    detail::sample_lattice_blocks(query, options, resolved, progress, result, counts);
+  } else {
   result.detect = detect_medial_voxels(query, grid, options.detect, salience, progress);
   result.times.detect_s = seconds_since(t0);
+  result.queries.detect = query_counts() - q0;
 
   t0 = std::chrono::steady_clock::now();
   const std::vector<Vec3> directions = sample_directions(sphere_directions(options.rays_per_voxel));
   const std::vector<VoxelIndex>& voxels = result.detect.finest;
   const std::vector<uint8_t>& spread_applies = result.detect.corner_test;
-  const CornerGradients corners(query, grid, voxels, spread_applies);
-  tbb::enumerable_thread_specific<VoxelCounts> counts;
+  const detail::LatticeFeet corners(query, grid, grid.finest_level, voxels, spread_applies);
   MedialPoints& pts = result.points;
   // Sample a batch in parallel, then append its points in voxel order.
   std::vector<VoxelOutcome> found(std::min(voxels.size(), kBatch));
@@ -358,20 +258,16 @@ MedialPointsResult find_medial_points(const DistanceQuery& query, const MedialPo
     }
     if (progress) progress("retract", static_cast<int64_t>(end), static_cast<int64_t>(voxels.size()));
   }
+  }
   // Integer sums: the same whatever the split between threads.
   for (const VoxelCounts& c : counts) {
-    RejectionCounts& r = result.rejected;
-    r.sample_outside += c.rejected.sample_outside;
-    r.no_reentry += c.rejected.no_reentry;
-    r.far_end_outside += c.rejected.far_end_outside;
-    r.same_gradient += c.rejected.same_gradient;
-    r.too_close_to_boundary += c.rejected.too_close_to_boundary;
-    r.outside_voxel += c.rejected.outside_voxel;
-    r.not_salient += c.rejected.not_salient;
-    r.below_precision += c.rejected.below_precision;
+    detail::add(result.rejected, c.rejected);
     result.retractions += c.retractions;
+    result.rays += c.rays;
+    result.list_overflows += c.list_overflows;
   }
   result.times.retract_s = seconds_since(t0);
+  result.queries.retract = query_counts() - q0 - result.queries.detect;
   return result;
 }
 

@@ -24,9 +24,10 @@ bool past_medial_surface(const ClosestPoint& q_foot, const Vec3& q, const Closes
   return !q_foot.inside || q_foot.distance < distance(q, p_foot.point) - slack;
 }
 
-RetractResult retract(const DistanceQuery& query, const Vec3& p, const ClosestPoint& p_foot,
-                      const Vec3& q, const ClosestPoint& q_foot, double tolerance,
-                      double foot_tolerance, double slack, const CandidateSet* candidates) {
+namespace {
+RetractResult retract_impl(const DistanceQuery& query, const Vec3& p, const ClosestPoint& p_foot, const Vec3& q,
+                           const ClosestPoint* q_foot, double tolerance, double foot_tolerance, double slack,
+                           const CandidateSet* candidates) {
   RetractResult r;
   Vec3 before = p;
   Vec3 after = q;
@@ -66,9 +67,21 @@ RetractResult retract(const DistanceQuery& query, const Vec3& p, const ClosestPo
     r.near_foot = own;
   }
   r.far_point = after;
-  r.far_foot = moved_after ? closest(after) : q_foot;
+  r.far_foot = moved_after || !q_foot ? closest(after) : *q_foot;
   r.far_end_inside = r.far_foot.inside;
   return r;
+}
+}  // namespace
+
+RetractResult retract(const DistanceQuery& query, const Vec3& p, const ClosestPoint& p_foot, const Vec3& q,
+                      const ClosestPoint& q_foot, double tolerance, double foot_tolerance, double slack,
+                      const CandidateSet* candidates) {
+  return retract_impl(query, p, p_foot, q, &q_foot, tolerance, foot_tolerance, slack, candidates);
+}
+
+RetractResult retract(const DistanceQuery& query, const Vec3& p, const ClosestPoint& p_foot, const Vec3& q,
+                      double tolerance, double foot_tolerance, double slack, const CandidateSet* candidates) {
+  return retract_impl(query, p, p_foot, q, nullptr, tolerance, foot_tolerance, slack, candidates);
 }
 
 }  // namespace medial

@@ -43,6 +43,13 @@ struct DetectOptions {
   // point per voxel instead of the flux's 128. 0 disables the test (the flux decides).
   // Range [0, 1].
   double corner_spread_rel_angle = 0.5;
+  // The same test replaces the flux on this many levels above the finest (voxels 2 h and
+  // 4 h wide by default), for voxels whose ball is inside and cannot hold a point salient
+  // by radius: their 8 corners (shared) decide instead of 128 flux samples, and the
+  // interior, which the flux passes for the small object-angle sheets of every facet
+  // pair, is dropped before the finest level. 0 keeps the flux on every coarse level.
+  // Range [0, 8].
+  int32_t coarse_spread_levels = 2;
   // Skip balls that provably hold no salient medial point (see SalienceBounds). Turning
   // it off only costs time; it exists to measure the prune.
   bool prune_non_salient = true;
@@ -81,6 +88,7 @@ struct DetectLevelStats {
   int64_t flagged = 0;          // subdivided (coarse) or handed to RETRACT (finest)
   int64_t pruned = 0;           // provably without a salient point (SalienceBounds)
   int64_t count_only = 0;       // below a pruned voxel: examined only to count interior voxels
+  int64_t low_spread = 0;       // coarse: dropped by the corner spread test (coarse_spread_levels)
 };
 
 // The finest level's flux test shares its sphere samples with RETRACT, so detection
@@ -95,6 +103,12 @@ struct DetectResult {
   std::vector<ClosestPoint> centre_feet;  // per `finest` voxel: B(c) of its centre
   std::vector<DetectLevelStats> levels;  // start_level .. finest_level (finest: before the flux test)
   int64_t interior_voxels = 0;           // finest voxels whose centre is inside the solid
+  // detect_medial_blocks() only: the flagged voxels one level above the finest, sorted,
+  // with B(c) of their centres and whether they still search (0: below a pruned voxel,
+  // their children are only counted).
+  std::vector<VoxelIndex> blocks;
+  std::vector<ClosestPoint> block_feet;
+  std::vector<uint8_t> block_search;
 };
 
 // Coarse-to-fine octree over `grid`. Parallel over voxels (TBB); the result does not
@@ -102,6 +116,18 @@ struct DetectResult {
 DetectResult detect_medial_voxels(const DistanceQuery& query, const VoxelGrid& grid,
                                   const DetectOptions& options, const SalienceBounds& salience,
                                   const ProgressCallback& progress = {});
+
+// The same octree stopped one level short of the finest: the voxels it would subdivide
+// there become `blocks`, whose children the lattice sampler examines with one candidate
+// list per block (see lattice_sampler.h). The block level computes no flux; `finest`,
+// `crossing`, `corner_test`, `centre_feet` stay empty and the finest level's stats and
+// interior count are left to the sampler. Requires start_level < finest level.
+DetectResult detect_medial_blocks(const DistanceQuery& query, const VoxelGrid& grid, const DetectOptions& options,
+                                  const SalienceBounds& salience, const ProgressCallback& progress = {});
+
+// The object angle a flux threshold stands for: AOF- ~ (1/2) sin(theta) for a sheet through
+// the sphere's centre, so theta = asin(2 threshold) (pi/2 past 0.5).
+double flux_object_angle(double flux_threshold);
 
 // Whether every triangle's unit normal lies within `max_angle` (radians, < pi/2) of the
 // normalized sum of their normals. False for an empty list.

@@ -99,6 +99,23 @@ class DistanceQuery {
   std::unique_ptr<Impl> impl_;
 };
 
+// How many queries of each kind all DistanceQuery objects of the process have answered,
+// for the cost figures of the report and the bench (queries per medial point). Counted per
+// thread without locks and summed on demand: read it between parallel stages.
+struct QueryCounts {
+  int64_t closest_bvh = 0;       // closest_point() over the BVH (with or without a hint)
+  int64_t closest_list = 0;      // closest_point() over a candidate list
+  int64_t emptiness_bvh = 0;     // closer_than() over the BVH
+  int64_t emptiness_list = 0;    // closer_than() over a candidate list
+  int64_t candidate_lists = 0;   // candidates(): BVH range queries
+  int64_t total() const { return closest_bvh + closest_list + emptiness_bvh + emptiness_list + candidate_lists; }
+  QueryCounts operator-(const QueryCounts& o) const {
+    return {closest_bvh - o.closest_bvh, closest_list - o.closest_list, emptiness_bvh - o.emptiness_bvh,
+            emptiness_list - o.emptiness_list, candidate_lists - o.candidate_lists};
+  }
+};
+QueryCounts query_counts();
+
 // Exact closest point of triangle (a, b, c) to p (Ericson, Real-Time Collision
 // Detection, 5.1.5), with the feature that holds it: `local` is the triangle corner
 // (0..2) for Vertex, the edge (i, i+1 mod 3) index for Edge, -1 for Face.

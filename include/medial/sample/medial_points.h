@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "medial/detect/detect_medial_voxels.h"
+#include "medial/distance/distance_query.h"
 #include "medial/vec3.h"
 
 namespace medial {
@@ -37,6 +38,16 @@ enum class PointChoice : uint8_t {
   LargestObjectAngle,   // the accepted candidate with the largest object angle
 };
 
+// How a flagged finest voxel is searched for its medial point.
+enum class Sampler : uint8_t {
+  // Rays from the voxel centres and corners along grad D, each retracted to its cut point
+  // and binned into the voxel holding it (one query-light ray per lattice point).
+  LatticeRays = 0,
+  // The paper's: rays from the voxel's 8 corners and rays_per_voxel sphere samples, until
+  // one lands in the voxel (spec 4.1).
+  SphereRays,
+};
+
 struct MedialPointsOptions {
   // Finest voxels along the longest bounding-box side. Ignored when voxel_size is set.
   // Range [4, 8192].
@@ -54,6 +65,7 @@ struct MedialPointsOptions {
   std::optional<double> min_radius;
   double min_radius_rel_bbox = 0.25;
   PointChoice choice = PointChoice::FirstAccepted;
+  Sampler sampler = Sampler::LatticeRays;
   // Rays per flagged finest voxel: its 8 corners, then this many spherical-Fibonacci
   // directions on its circumscribed sphere (spec 4.1). Even, range [2, 4096].
   int32_t rays_per_voxel = 128;
@@ -74,12 +86,21 @@ struct RejectionCounts {
   int64_t outside_voxel = 0;        // retracted point in a neighbouring voxel
   int64_t not_salient = 0;          // object angle and radius both below threshold
   int64_t below_precision = 0;      // theta so small that RETRACT's test cannot certify epsilon
+  int64_t not_kept = 0;             // lattice sampler: certified, but another point of its voxel was preferred
 };
 
 struct StageTimes {
   double distance_query_s = 0.0;  // BVH build
   double detect_s = 0.0;
   double retract_s = 0.0;
+  double fill_s = 0.0;            // lattice sampler: neighbour-guided rays (part of retract_s)
+};
+
+// Distance queries issued by each stage (query_counts() differences).
+struct StageQueries {
+  QueryCounts detect;
+  QueryCounts retract;  // sampling, the fill included
+  QueryCounts fill;     // lattice sampler: neighbour-guided rays
 };
 
 struct MedialPointsResult {
@@ -90,12 +111,16 @@ struct MedialPointsResult {
   int64_t low_flux_voxels = 0;       // finest voxels inside the solid with AOF- <= final threshold
   int64_t voxels_without_point = 0;  // voxels sampled by RETRACT that produced no point
   int64_t retractions = 0;           // RETRACT calls
+  int64_t rays = 0;                  // lattice sampler: rays shot (sphere sampler: 0)
+  int64_t filled_voxels = 0;         // lattice sampler: points added by neighbour-guided rays
+  int64_t list_overflows = 0;        // candidate lists over their cap, replaced by BVH queries
   // The resolved parameters, model units.
   double voxel_size = 0.0;
   double epsilon = 0.0;
   double min_radius = 0.0;
   double foot_tolerance = 0.0;
   StageTimes times;
+  StageQueries queries;
 };
 
 // The whole stage 1-2 pipeline on a prepared mesh. Parallel over voxels (TBB, in the

@@ -45,4 +45,9 @@ RetractResult retract(const DistanceQuery& query, const Vec3& p, const ClosestPo
                       const Vec3& q, const ClosestPoint& q_foot, double tolerance,
                       double foot_tolerance, double slack, const CandidateSet* candidates = nullptr);
 
+// The same when B(q) is not known: it is computed only if needed (when no midpoint is past
+// the surface, q itself is the far end). The caller has checked that q is past the surface.
+RetractResult retract(const DistanceQuery& query, const Vec3& p, const ClosestPoint& p_foot, const Vec3& q,
+                      double tolerance, double foot_tolerance, double slack, const CandidateSet* candidates = nullptr);
+
 }  // namespace medial

@@ -1,0 +1,89 @@
+// Internal: B(p) at the corners of one octree level's voxels, computed once for all the
+// voxels that share them (8 per corner), for the corner spread test (DetectOptions::
+// corner_spread_rel_angle): about one closest point per voxel instead of eight.
+#pragma once
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "medial/detect/voxel_grid.h"
+#include "medial/distance/distance_query.h"
+#include "medial/errors.h"
+
+namespace medial::detail {
+
+class LatticeFeet {
+ public:
+  // The corners of voxels[n] (at `level`) for every n with use[n] != 0.
+  LatticeFeet(const DistanceQuery& query, const VoxelGrid& grid, int32_t level, const std::vector<VoxelIndex>& voxels,
+              const std::vector<uint8_t>& use)
+      : origin_(grid.origin), edge_(grid.edge(level)) {
+    for (size_t n = 0; n < voxels.size(); ++n) {
+      if (!use[n]) continue;
+      for (int corner = 0; corner < 8; ++corner) keys_.push_back(corner_key(voxels[n], corner));
+    }
+    std::sort(keys_.begin(), keys_.end());
+    keys_.erase(std::unique(keys_.begin(), keys_.end()), keys_.end());
+    feet_.resize(keys_.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, keys_.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+      int32_t hint = -1;  // neighbouring corners (consecutive keys) share their foot's triangle often
+      for (size_t n = r.begin(); n != r.end(); ++n) {
+        feet_[n] = query.closest_point(position(keys_[n]), hint);
+        hint = feet_[n].triangle;
+      }
+    });
+  }
+
+  size_t size() const { return keys_.size(); }
+
+  // Corner `corner` (bits i, j, k) of voxel v.
+  static uint64_t corner_key(const VoxelIndex& v, int corner) {
+    const auto i = static_cast<uint64_t>(v[0] + (corner >> 2));
+    const auto j = static_cast<uint64_t>(v[1] + ((corner >> 1) & 1));
+    const auto k = static_cast<uint64_t>(v[2] + (corner & 1));
+    return (i << 42) | (j << 21) | k;
+  }
+
+  Vec3 position(uint64_t key) const {
+    return origin_ + Vec3{static_cast<double>(key >> 42) * edge_, static_cast<double>((key >> 21) & kMask) * edge_,
+                          static_cast<double>(key & kMask) * edge_};
+  }
+
+  const ClosestPoint& foot(uint64_t key) const {
+    const auto it = std::lower_bound(keys_.begin(), keys_.end(), key);
+    if (it == keys_.end() || *it != key) throw NumericalError("lattice foot missing (a bug)");
+    return feet_[static_cast<size_t>(it - keys_.begin())];
+  }
+
+  // Whether grad D at the voxel's inside corners spreads by more than `min_angle` radians.
+  // Across a sheet of object angle theta grad D turns by 2 theta, and a plane through a
+  // cube always has corners on both sides.
+  bool spread(const VoxelIndex& v, double min_angle) const {
+    Vec3 g[8];
+    int n = 0;
+    for (int corner = 0; corner < 8; ++corner) {
+      const uint64_t key = corner_key(v, corner);
+      const ClosestPoint& cp = foot(key);
+      if (cp.inside && cp.distance > 0.0) g[n++] = (position(key) - cp.point) / cp.distance;
+    }
+    const double max_cos = std::cos(min_angle);
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j)
+        if (dot(g[i], g[j]) < max_cos) return true;
+    return false;
+  }
+
+ private:
+  static constexpr uint64_t kMask = (uint64_t{1} << 21) - 1;
+  Vec3 origin_;
+  double edge_;
+  std::vector<uint64_t> keys_;
+  std::vector<ClosestPoint> feet_;
+};
+
+}  // namespace medial::detail

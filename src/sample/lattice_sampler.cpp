@@ -1,0 +1,540 @@
+// The lattice sampler: one candidate list per block, rays from lattice points (spec 4,
+// our design; docs/medial-points.md, "The lattice sampler").
+//
+// A block is a voxel one level above the finest, flagged by the octree. Its 8 finest
+// children, their 27 corners and every ray below lie in the ball (c_B, 3 rho) (rho: the
+// finest circumradius; the block's corners are 2 rho from c_B, rays reach rho further), so
+// one spec 2.3 candidate list, radius D(c_B) + 6 rho, serves every closest point and
+// emptiness test of the block. Per block that is one BVH range query and a few dozen
+// short list scans, where the sphere sampler pays a BVH query per voxel and 136 sphere
+// samples per flagged voxel.
+//
+// Children are classified exactly as the finest level of detect_medial_voxels() does
+// (outside, corner spread test, prune, crossing). Each sampled child shoots rays from its
+// centre and its corners (each lattice point once per block) along grad D, at most rho
+// far. A ray whose far end q = p + rho g is past the medial surface by RETRACT's test is
+// retracted onto its cut point, which is certified (certify()) and binned into the finest
+// voxel holding it, wherever that is. Each voxel keeps one point (PointChoice). The cut
+// point of every ray is a true medial point within epsilon, so the guarantee is the
+// sphere sampler's; only which points are found differs (docs/medial-points.md measures
+// it).
+#include "lattice_sampler.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+
+#include "detail/candidate_cap.h"
+#include "medial/detect/detect_medial_voxels.h"
+
+namespace medial::detail {
+
+namespace {
+
+constexpr size_t kBatch = 1 << 12;
+// The block's list covers a ball of 3 rho (radius D(c_B) + 6 rho), thicker than the sphere
+// sampler's per-voxel lists: a larger cap before the BVH takes over.
+constexpr size_t kMaxBlockCandidates = 4 * kMaxCandidates;
+// Neighbour-guided passes after the lattice rays (fill_holes); each grows the sampled
+// sheets by up to one voxel.
+constexpr int kFillPasses = 2;
+
+// A certified point with the voxel holding it and the ray it came from.
+struct Hit {
+  VoxelIndex voxel;
+  double rank = 0.0;    // lower is preferred within the voxel: -r or -theta (PointChoice)
+  uint64_t origin = 0;  // the ray's start on the doubled lattice: tie-break and duplicate test
+  Candidate cand;
+  bool operator<(const Hit& o) const {
+    if (voxel != o.voxel) return voxel < o.voxel;
+    if (rank != o.rank) return rank < o.rank;
+    return origin < o.origin;
+  }
+};
+
+// A finest voxel the block flagged, for DetectResult::finest and the voxel counts.
+struct Flagged {
+  VoxelIndex voxel;
+  ClosestPoint centre;
+  bool crossing = false;
+  bool corner_test = false;
+  bool sampled = false;  // not rejected by the corner spread test
+  bool operator<(const Flagged& o) const { return voxel < o.voxel; }
+};
+
+struct BlockOutcome {
+  DetectLevelStats stats;
+  int64_t interior = 0;
+  std::vector<Flagged> flagged;
+};
+
+// Doubled-lattice key: corners have even coordinates, voxel centres odd ones.
+uint64_t lattice_key(int64_t i2, int64_t j2, int64_t k2) {
+  return (static_cast<uint64_t>(i2) << 43) | (static_cast<uint64_t>(j2) << 22) | static_cast<uint64_t>(k2);
+}
+
+// The finest voxel holding x, if it is in the grid.
+bool voxel_of(const VoxelGrid& grid, const Vec3& x, VoxelIndex& v) {
+  const int32_t n = int32_t{1} << grid.finest_level;
+  for (int axis = 0; axis < 3; ++axis) {
+    const auto a = static_cast<size_t>(axis);
+    const double t = std::floor((x[axis] - grid.origin[axis]) / grid.voxel_size);
+    if (!(t >= -1.0 && t <= n)) return false;
+    v[a] = static_cast<int32_t>(t);
+    // Division rounding can put x one voxel off: step to the half-open cube holding it.
+    if (x[axis] < grid.origin[axis] + v[a] * grid.voxel_size) {
+      --v[a];
+    } else if (!(x[axis] < grid.origin[axis] + (v[a] + 1) * grid.voxel_size)) {
+      ++v[a];
+    }
+    if (v[a] < 0 || v[a] >= n) return false;
+  }
+  return true;
+}
+
+class BlockSampler {
+ public:
+  BlockSampler(const DistanceQuery& query, const VoxelGrid& grid, const MedialPointsOptions& options,
+               const Tolerances& tolerances)
+      : query_(query),
+        grid_(grid),
+        options_(options),
+        tol_(tolerances),
+        rho_(grid.circumradius(grid.finest_level)),
+        spread_cos_(std::cos(options.detect.corner_spread_rel_angle * 2.0 * options.min_object_angle)),
+        flux_spread_cos_(std::cos(options.detect.corner_spread_rel_angle * 2.0 *
+                                  flux_object_angle(options.detect.final_flux_threshold))) {}
+
+  BlockOutcome examine(const VoxelIndex& block, const ClosestPoint& block_foot, bool search, SampleCounts& counts,
+                       std::vector<Hit>& hits) {
+    BlockOutcome out;
+    out.stats.level = grid_.finest_level;
+    const int32_t level = grid_.finest_level;
+    if (!search) {
+      // Below a pruned voxel: only count the interior children.
+      int32_t hint = block_foot.triangle;
+      for (int child = 0; child < 8; ++child) {
+        const ClosestPoint cc = query_.closest_point(grid_.center(level, child_of(block, child)), hint);
+        hint = cc.triangle;
+        ++out.stats.examined;
+        if (!cc.inside) {
+          ++out.stats.outside;
+          continue;
+        }
+        ++out.stats.count_only;
+        ++out.interior;
+      }
+      return out;
+    }
+    block_ = block;
+    hint_ = block_foot.triangle;
+    const Vec3 cb = grid_.center(level - 1, block);
+    listed_ = query_.candidates(cb, block_foot.distance + 6.0 * rho_, kMaxBlockCandidates, list_);
+    if (!listed_) ++counts.list_overflows;
+    known_.fill(false);
+    shot_.fill(false);
+
+    const SalienceBounds salience{options_.min_object_angle, tol_.min_radius};
+    for (int child = 0; child < 8; ++child) {
+      const VoxelIndex v = child_of(block, child);
+      const Vec3 c = grid_.center(level, v);
+      const ClosestPoint cc = closest(c);
+      ++out.stats.examined;
+      if (!cc.inside) {
+        ++out.stats.outside;
+        continue;
+      }
+      ++out.interior;
+      Flagged f;
+      f.voxel = v;
+      f.centre = cc;
+      const bool all_inside = cc.distance >= rho_;
+      const bool small_radius = cc.distance + rho_ < salience.min_radius;
+      if (options_.detect.corner_spread_rel_angle > 0.0 && all_inside) {
+        f.corner_test = true;
+      } else {
+        if (options_.detect.prune_non_salient && small_radius &&
+            prunable(c, cc.distance, salience.min_object_angle)) {
+          ++out.stats.pruned;
+          continue;
+        }
+        if (!all_inside) {
+          f.crossing = true;
+          ++out.stats.crossing;
+        }
+      }
+      ++out.stats.flagged;
+      // Where points may be salient by radius alone, the object angle the finest flux
+      // threshold stands for (spec 2.4.3) replaces min_object_angle.
+      f.sampled = !f.corner_test || spread(child, small_radius ? spread_cos_ : flux_spread_cos_);
+      out.flagged.push_back(f);
+      if (!f.sampled) continue;
+      // A centre is rho from c_B: its ray may reach 2 rho and stay in the list's ball.
+      shoot(c, cc, 2.0 * rho_, lattice_key(2 * v[0] + 1, 2 * v[1] + 1, 2 * v[2] + 1), counts, hits);
+      for (int corner = 0; corner < 8; ++corner) {
+        const int index = corner_index(child, corner);
+        if (shot_[static_cast<size_t>(index)]) continue;
+        shot_[static_cast<size_t>(index)] = true;
+        const ClosestPoint& cp = corner_foot(index);
+        const VoxelIndex g = lattice_point(index);
+        shoot(corner_position(index), cp, rho_, lattice_key(2 * int64_t{g[0]}, 2 * int64_t{g[1]}, 2 * int64_t{g[2]}),
+              counts, hits);
+      }
+    }
+    return out;
+  }
+
+ private:
+  static VoxelIndex child_of(const VoxelIndex& b, int child) {
+    return {2 * b[0] + (child >> 2), 2 * b[1] + ((child >> 1) & 1), 2 * b[2] + (child & 1)};
+  }
+  // The block's 27 lattice points, index 9 a + 3 b + c for offsets (a, b, c) in {0, 1, 2}^3
+  // from its minimum corner; a child's corner has offsets child bit + corner bit.
+  static int corner_index(int child, int corner) {
+    return 9 * ((child >> 2) + (corner >> 2)) + 3 * (((child >> 1) & 1) + ((corner >> 1) & 1)) +
+           ((child & 1) + (corner & 1));
+  }
+  VoxelIndex lattice_point(int index) const {
+    return {2 * block_[0] + index / 9, 2 * block_[1] + (index / 3) % 3, 2 * block_[2] + index % 3};
+  }
+  Vec3 corner_position(int index) const {
+    const VoxelIndex g = lattice_point(index);
+    const double h = grid_.voxel_size;
+    return grid_.origin + Vec3{g[0] * h, g[1] * h, g[2] * h};
+  }
+
+  ClosestPoint closest(const Vec3& p) {
+    if (listed_) return query_.closest_point(p, list_);
+    const ClosestPoint cp = query_.closest_point(p, hint_);
+    hint_ = cp.triangle;
+    return cp;
+  }
+
+  const ClosestPoint& corner_foot(int index) {
+    const auto i = static_cast<size_t>(index);
+    if (!known_[i]) {
+      feet_[i] = closest(corner_position(index));
+      known_[i] = true;
+    }
+    return feet_[i];
+  }
+
+  // The corner spread test of detect_medial_voxels (DetectOptions::corner_spread_rel_angle).
+  bool spread(int child, double max_cos) {
+    Vec3 g[8];
+    int n = 0;
+    for (int corner = 0; corner < 8; ++corner) {
+      const int index = corner_index(child, corner);
+      const ClosestPoint& cp = corner_foot(index);
+      if (cp.inside && cp.distance > 0.0) g[n++] = (corner_position(index) - cp.point) / cp.distance;
+    }
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j)
+        if (dot(g[i], g[j]) < max_cos) return true;
+    return false;
+  }
+
+  // SalienceBounds' prune for the child's ball (c, rho): its spec 2.3 list is within the
+  // block's list, as the prefix up to D(c) + 2 rho + |c - c_B| (a superset, which only
+  // makes the cone test stricter).
+  bool prunable(const Vec3& c, double dc, double min_object_angle) {
+    if (listed_) {
+      const double radius = dc + 2.0 * rho_ + distance(c, list_.center);
+      const double padded = radius * (1.0 + 1e-12) + 1e-300;
+      const auto end = std::upper_bound(list_.distances.begin(), list_.distances.end(), padded);
+      child_triangles_.assign(list_.triangles.begin(), list_.triangles.begin() + (end - list_.distances.begin()));
+      return normals_within_cone(query_.face_normals(), child_triangles_, min_object_angle);
+    }
+    if (!query_.candidates(c, dc + 2.0 * rho_, kMaxCandidates, child_list_)) return false;
+    return normals_within_cone(query_.face_normals(), child_list_.triangles, min_object_angle);
+  }
+
+  // One ray from p (foot cp) along grad D, at most `reach` far.
+  void shoot(const Vec3& p, const ClosestPoint& cp, double reach, uint64_t origin, SampleCounts& counts,
+             std::vector<Hit>& hits) {
+    RejectionCounts& rej = counts.rejected;
+    ++counts.rays;
+    if (!cp.inside || !(cp.distance > 0.0)) {
+      ++rej.sample_outside;
+      return;
+    }
+    const CandidateSet* list = listed_ ? &list_ : nullptr;
+    const Vec3 g = (p - cp.point) / cp.distance;
+    const Vec3 q = p + reach * g;
+    // RETRACT's own test at the far end: q is past the medial surface as seen from p.
+    if (!query_.closer_than(q, distance(q, cp.point) - tol_.slack, list)) {
+      ++rej.same_gradient;
+      return;
+    }
+    const RetractResult rr = retract(query_, p, cp, q, tol_.epsilon, tol_.foot_tolerance, tol_.slack, list);
+    ++counts.retractions;
+    const std::optional<Candidate> cand = certify(rr, options_, tol_, rej);
+    if (!cand) return;
+    Hit hit;
+    if (!voxel_of(grid_, cand->x, hit.voxel)) {
+      ++rej.outside_voxel;
+      return;
+    }
+    hit.origin = origin;
+    hit.cand = *cand;
+    // No ray order within a voxel here: "first" keeps the largest ball, which adds most to
+    // the union of medial balls.
+    hit.rank = options_.choice == PointChoice::LargestObjectAngle ? -cand->theta : -cand->r;
+    hits.push_back(hit);
+  }
+
+  const DistanceQuery& query_;
+  const VoxelGrid& grid_;
+  const MedialPointsOptions& options_;
+  const Tolerances& tol_;
+  const double rho_;
+  const double spread_cos_;       // cos of the spread angle for min_object_angle
+  const double flux_spread_cos_;  // ... for the final flux threshold's object angle
+  VoxelIndex block_{};
+  CandidateSet list_;
+  CandidateSet child_list_;
+  std::vector<int32_t> child_triangles_;
+  bool listed_ = false;
+  int32_t hint_ = -1;
+  std::array<ClosestPoint, 27> feet_;
+  std::array<bool, 27> known_{};
+  std::array<bool, 27> shot_{};
+};
+
+// Neighbour-guided rays: a voxel next to a point x whose tangent plane (normal N from the
+// spokes) crosses it, but that holds no point, probably holds a piece of x's sheet that no
+// lattice ray's cut point reached. From y, the voxel centre projected on that plane, a ray
+// from y + (rho / 2) U^ (U^ a unit spoke of x) follows grad D back to the sheet near y; it
+// is retracted and certified like any other and kept only if it lands in that voxel.
+class HoleFiller {
+ public:
+  HoleFiller(const DistanceQuery& query, const VoxelGrid& grid, const MedialPointsOptions& options,
+             const Tolerances& tolerances)
+      : query_(query), grid_(grid), options_(options), tol_(tolerances), rho_(grid.circumradius(grid.finest_level)) {}
+
+  // A point for voxel v from the point (x, ua, ub), or none.
+  std::optional<Candidate> fill(const VoxelIndex& v, const Vec3& x, const Vec3& normal, const Vec3& ua,
+                                const Vec3& ub, SampleCounts& counts) {
+    const Vec3 c = grid_.center(grid_.finest_level, v);
+    const Vec3 y = c - dot(c - x, normal) * normal;
+    const ClosestPoint cc = query_.closest_point(c, hint_);
+    hint_ = cc.triangle;
+    // Every point below is within 2 rho of c: |y - c| <= rho, the start rho / 2 further,
+    // the ray rho / 2 past y.
+    const bool listed = query_.candidates(c, cc.distance + 4.0 * rho_, kMaxBlockCandidates, list_);
+    if (!listed) ++counts.list_overflows;
+    const CandidateSet* list = listed ? &list_ : nullptr;
+    for (const Vec3& spoke : {ua, ub}) {
+      const double len = norm(spoke);
+      if (!(len > 0.0)) continue;
+      const Vec3 p = y + (0.5 * rho_ / len) * spoke;
+      const ClosestPoint cp = list ? query_.closest_point(p, *list) : query_.closest_point(p, hint_);
+      ++counts.rays;
+      RejectionCounts& rej = counts.rejected;
+      if (!cp.inside || !(cp.distance > 0.0)) {
+        ++rej.sample_outside;
+        continue;
+      }
+      const Vec3 g = (p - cp.point) / cp.distance;
+      const Vec3 q = p + rho_ * g;
+      if (!query_.closer_than(q, distance(q, cp.point) - tol_.slack, list)) {
+        ++rej.same_gradient;
+        continue;
+      }
+      const RetractResult rr = retract(query_, p, cp, q, tol_.epsilon, tol_.foot_tolerance, tol_.slack, list);
+      ++counts.retractions;
+      std::optional<Candidate> cand = certify(rr, options_, tol_, rej);
+      if (!cand) continue;
+      if (!grid_.contains(v, cand->x)) {
+        ++rej.outside_voxel;
+        continue;
+      }
+      return cand;
+    }
+    return std::nullopt;
+  }
+
+ private:
+  const DistanceQuery& query_;
+  const VoxelGrid& grid_;
+  const MedialPointsOptions& options_;
+  const Tolerances& tol_;
+  const double rho_;
+  CandidateSet list_;
+  int32_t hint_ = -1;
+};
+
+// Unit medial normal (U^a - U^b) / |U^a - U^b|, or zero where the spokes nearly agree.
+Vec3 spoke_normal(const Vec3& ua, const Vec3& ub) {
+  const Vec3 d = ua / norm(ua) - ub / norm(ub);
+  const double len = norm(d);
+  return len > 0.05 ? d / len : Vec3{};
+}
+
+// Adds points to empty voxels next to existing ones (HoleFiller), kFillPasses times.
+void fill_holes(const DistanceQuery& query, const VoxelGrid& grid, const MedialPointsOptions& options,
+                const Tolerances& tolerances, MedialPoints& pts, SampleCounts& counts, int64_t& filled) {
+  const int32_t n_side = int32_t{1} << grid.finest_level;
+  const double half = 0.5 * grid.voxel_size;
+  for (int pass = 0; pass < kFillPasses; ++pass) {
+    // (voxel, source point): each empty voxel once, from its first neighbour in voxel order.
+    std::vector<std::pair<VoxelIndex, uint32_t>> targets;
+    for (size_t n = 0; n < pts.size(); ++n) {
+      const Vec3 normal = spoke_normal(pts.spoke_a[n], pts.spoke_b[n]);
+      if (squared_norm(normal) == 0.0) continue;
+      const double reach = half * (std::abs(normal.x) + std::abs(normal.y) + std::abs(normal.z));
+      const VoxelIndex& v0 = pts.voxel[n];
+      for (int di = -1; di <= 1; ++di)
+        for (int dj = -1; dj <= 1; ++dj)
+          for (int dk = -1; dk <= 1; ++dk) {
+            const VoxelIndex v{v0[0] + di, v0[1] + dj, v0[2] + dk};
+            if (v == v0 || v[0] < 0 || v[1] < 0 || v[2] < 0 || v[0] >= n_side || v[1] >= n_side || v[2] >= n_side) {
+              continue;
+            }
+            // The tangent plane at x meets the cube v (|offset| <= half its extent along N).
+            if (std::abs(dot(grid.center(grid.finest_level, v) - pts.position[n], normal)) > reach) continue;
+            if (std::binary_search(pts.voxel.begin(), pts.voxel.end(), v)) continue;
+            targets.emplace_back(v, static_cast<uint32_t>(n));
+          }
+    }
+    std::sort(targets.begin(), targets.end());
+    targets.erase(std::unique(targets.begin(), targets.end(),
+                              [](const auto& a, const auto& b) { return a.first == b.first; }),
+                  targets.end());
+    if (targets.empty()) break;
+    std::vector<std::optional<Candidate>> found(targets.size());
+    tbb::enumerable_thread_specific<SampleCounts> local_counts;
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, targets.size(), 16), [&](const tbb::blocked_range<size_t>& r) {
+      HoleFiller filler(query, grid, options, tolerances);
+      SampleCounts& local = local_counts.local();
+      for (size_t t = r.begin(); t != r.end(); ++t) {
+        const uint32_t n = targets[t].second;
+        found[t] = filler.fill(targets[t].first, pts.position[n], spoke_normal(pts.spoke_a[n], pts.spoke_b[n]),
+                               pts.spoke_a[n], pts.spoke_b[n], local);
+      }
+    });
+    for (const SampleCounts& c : local_counts) {
+      counts.rays += c.rays;
+      counts.retractions += c.retractions;
+      counts.list_overflows += c.list_overflows;
+      add(counts.rejected, c.rejected);
+    }
+    // Merge the new points in voxel order.
+    MedialPoints merged;
+    size_t a = 0;
+    int64_t added = 0;
+    auto push_old = [&](size_t n) {
+      merged.position.push_back(pts.position[n]);
+      merged.radius.push_back(pts.radius[n]);
+      merged.object_angle.push_back(pts.object_angle[n]);
+      merged.spoke_a.push_back(pts.spoke_a[n]);
+      merged.spoke_b.push_back(pts.spoke_b[n]);
+      merged.voxel.push_back(pts.voxel[n]);
+    };
+    for (size_t t = 0; t < targets.size(); ++t) {
+      if (!found[t]) continue;
+      while (a < pts.size() && pts.voxel[a] < targets[t].first) push_old(a++);
+      const Candidate& cand = *found[t];
+      merged.position.push_back(cand.x);
+      merged.radius.push_back(cand.r);
+      merged.object_angle.push_back(cand.theta);
+      merged.spoke_a.push_back(cand.ua);
+      merged.spoke_b.push_back(cand.ub);
+      merged.voxel.push_back(targets[t].first);
+      ++added;
+    }
+    while (a < pts.size()) push_old(a++);
+    pts = std::move(merged);
+    filled += added;
+    if (added == 0) break;
+  }
+}
+
+}  // namespace
+
+void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions& options,
+                           const Tolerances& tolerances, const ProgressCallback& progress,
+                           MedialPointsResult& result, tbb::enumerable_thread_specific<SampleCounts>& counts) {
+  DetectResult& detect = result.detect;
+  const VoxelGrid& grid = detect.grid;
+  const size_t blocks = detect.blocks.size();
+  DetectLevelStats stats;
+  stats.level = grid.finest_level;
+  std::vector<Flagged> flagged;
+  tbb::enumerable_thread_specific<std::vector<Hit>> local_hits;
+  std::vector<BlockOutcome> outcome(std::min(blocks, kBatch));
+  for (size_t begin = 0; begin < blocks; begin += kBatch) {
+    const size_t end = std::min(blocks, begin + kBatch);
+    tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 4), [&](const tbb::blocked_range<size_t>& r) {
+      BlockSampler sampler(query, grid, options, tolerances);
+      SampleCounts& local = counts.local();
+      std::vector<Hit>& hits = local_hits.local();
+      for (size_t n = r.begin(); n != r.end(); ++n) {
+        outcome[n - begin] =
+            sampler.examine(detect.blocks[n], detect.block_feet[n], detect.block_search[n] != 0, local, hits);
+      }
+    });
+    // Fold in block order: integer sums, and the flagged voxels sorted below.
+    for (size_t n = begin; n < end; ++n) {
+      const BlockOutcome& o = outcome[n - begin];
+      stats.examined += o.stats.examined;
+      stats.outside += o.stats.outside;
+      stats.crossing += o.stats.crossing;
+      stats.flagged += o.stats.flagged;
+      stats.pruned += o.stats.pruned;
+      stats.count_only += o.stats.count_only;
+      detect.interior_voxels += o.interior;
+      flagged.insert(flagged.end(), o.flagged.begin(), o.flagged.end());
+    }
+    if (progress) progress("sample blocks", static_cast<int64_t>(end), static_cast<int64_t>(blocks));
+  }
+  detect.levels.push_back(stats);
+  std::sort(flagged.begin(), flagged.end());
+  for (const Flagged& f : flagged) {
+    detect.finest.push_back(f.voxel);
+    detect.crossing.push_back(f.crossing ? 1 : 0);
+    detect.corner_test.push_back(f.corner_test ? 1 : 0);
+    detect.centre_feet.push_back(f.centre);
+  }
+
+  std::vector<Hit> hits;
+  for (std::vector<Hit>& h : local_hits) hits.insert(hits.end(), h.begin(), h.end());
+  // Sorted by voxel, preference and origin: the same whatever the threads did. A lattice
+  // point on a face shared by two blocks is shot by both, with identical results.
+  std::sort(hits.begin(), hits.end());
+  MedialPoints& pts = result.points;
+  for (size_t e = 0; e < hits.size(); ++e) {
+    if (e > 0 && hits[e].voxel == hits[e - 1].voxel) {
+      if (hits[e].origin != hits[e - 1].origin) ++result.rejected.not_kept;
+      continue;
+    }
+    const Candidate& cand = hits[e].cand;
+    pts.position.push_back(cand.x);
+    pts.radius.push_back(cand.r);
+    pts.object_angle.push_back(cand.theta);
+    pts.spoke_a.push_back(cand.ua);
+    pts.spoke_b.push_back(cand.ub);
+    pts.voxel.push_back(hits[e].voxel);
+  }
+  const auto t_fill = std::chrono::steady_clock::now();
+  const QueryCounts q_fill = query_counts();
+  fill_holes(query, grid, options, tolerances, pts, counts.local(), result.filled_voxels);
+  result.queries.fill = query_counts() - q_fill;
+  result.times.fill_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_fill).count();
+  // Sampled voxels that kept no point (a point may also land in a voxel not flagged).
+  size_t next = 0;
+  for (const Flagged& f : flagged) {
+    if (!f.sampled) {
+      ++result.low_spread_voxels;
+      continue;
+    }
+    while (next < pts.voxel.size() && pts.voxel[next] < f.voxel) ++next;
+    if (next == pts.voxel.size() || pts.voxel[next] != f.voxel) ++result.voxels_without_point;
+  }
+}
+
+}  // namespace medial::detail
