@@ -233,6 +233,7 @@ nlohmann::json medial_report(const MedialRun& run, const MedialArgs& args, const
               {"outside_voxel", rej.outside_voxel},
               {"not_salient", rej.not_salient},
               {"below_precision", rej.below_precision},
+              {"predicted_not_salient", rej.predicted_not_salient},
               {"not_kept", rej.not_kept}}}}},
           {"sheets",
            {{"sheets", run.sheets.sheets},

@@ -253,6 +253,20 @@ class BlockSampler {
     return normals_within_cone(query_.face_normals(), child_list_.triangles, min_object_angle);
   }
 
+  // Whether the cut point between p and q is clearly not salient, judged before RETRACT from
+  // the spokes at its two ends (B(p) - p, and B(q) - q, which is the far spoke at the cut
+  // unless another sheet lies between it and q): half their angle below min_object_angle / 2
+  // and every point of the ray below min_radius. The factor 2 is the spread test's margin.
+  bool predicted_not_salient(const Vec3& p, const ClosestPoint& cp, const Vec3& q, const ClosestPoint& cq,
+                             double reach) const {
+    if (!cq.inside || !(cq.distance > 0.0)) return false;
+    if (!(cp.distance + reach < tol_.min_radius)) return false;
+    const Vec3 ua = cp.point - p;
+    const Vec3 ub = cq.point - q;
+    const double theta = 0.5 * std::atan2(norm(cross(ua, ub)), dot(ua, ub));
+    return theta < 0.5 * options_.min_object_angle;
+  }
+
   // One ray from p (foot cp) along grad D, at most `reach` far.
   void shoot(const Vec3& p, const ClosestPoint& cp, double reach, uint64_t origin, SampleCounts& counts,
              std::vector<Hit>& hits) {
@@ -265,12 +279,17 @@ class BlockSampler {
     const CandidateSet* list = listed_ ? &list_ : nullptr;
     const Vec3 g = (p - cp.point) / cp.distance;
     const Vec3 q = p + reach * g;
+    const ClosestPoint cq = closest(q);
     // RETRACT's own test at the far end: q is past the medial surface as seen from p.
-    if (!query_.closer_than(q, distance(q, cp.point) - tol_.slack, list)) {
+    if (!past_medial_surface(cq, q, cp, tol_.slack)) {
       ++rej.same_gradient;
       return;
     }
-    const RetractResult rr = retract(query_, p, cp, q, tol_.epsilon, tol_.foot_tolerance, tol_.slack, list);
+    if (predicted_not_salient(p, cp, q, cq, reach)) {
+      ++rej.predicted_not_salient;
+      return;
+    }
+    const RetractResult rr = retract(query_, p, cp, q, cq, tol_.epsilon, tol_.foot_tolerance, tol_.slack, list);
     ++counts.retractions;
     const std::optional<Candidate> cand = certify(rr, options_, tol_, rej);
     if (!cand) return;
@@ -341,11 +360,12 @@ class HoleFiller {
       }
       const Vec3 g = (p - cp.point) / cp.distance;
       const Vec3 q = p + rho_ * g;
-      if (!query_.closer_than(q, distance(q, cp.point) - tol_.slack, list)) {
+      const ClosestPoint cq = list ? query_.closest_point(q, *list) : query_.closest_point(q, cp.triangle);
+      if (!past_medial_surface(cq, q, cp, tol_.slack)) {
         ++rej.same_gradient;
         continue;
       }
-      const RetractResult rr = retract(query_, p, cp, q, tol_.epsilon, tol_.foot_tolerance, tol_.slack, list);
+      const RetractResult rr = retract(query_, p, cp, q, cq, tol_.epsilon, tol_.foot_tolerance, tol_.slack, list);
       ++counts.retractions;
       std::optional<Candidate> cand = certify(rr, options_, tol_, rej);
       if (!cand) continue;

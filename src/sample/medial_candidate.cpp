@@ -15,6 +15,7 @@ void add(RejectionCounts& a, const RejectionCounts& b) {
   a.not_salient += b.not_salient;
   a.below_precision += b.below_precision;
   a.not_kept += b.not_kept;
+  a.predicted_not_salient += b.predicted_not_salient;
 }
 
 std::optional<Candidate> certify(const RetractResult& rr, const MedialPointsOptions& options,

@@ -86,6 +86,7 @@ struct RejectionCounts {
   int64_t outside_voxel = 0;        // retracted point in a neighbouring voxel
   int64_t not_salient = 0;          // object angle and radius both below threshold
   int64_t below_precision = 0;      // theta so small that RETRACT's test cannot certify epsilon
+  int64_t predicted_not_salient = 0;  // lattice sampler: skipped before RETRACT, its ends' spokes under theta_min / 2
   int64_t not_kept = 0;             // lattice sampler: certified, but another point of its voxel was preferred
 };
 
