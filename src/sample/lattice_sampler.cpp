@@ -396,8 +396,11 @@ Vec3 spoke_normal(const Vec3& ua, const Vec3& ub) {
 }
 
 // Adds points to empty voxels next to existing ones (HoleFiller), kFillPasses times.
+// `sampled`: the voxels the blocks sampled (sorted); only they are filled, since a voxel that
+// the spread test rejected holds no salient sheet by the same test.
 void fill_holes(const DistanceQuery& query, const VoxelGrid& grid, const MedialPointsOptions& options,
-                const Tolerances& tolerances, MedialPoints& pts, SampleCounts& counts, int64_t& filled) {
+                const Tolerances& tolerances, const std::vector<VoxelIndex>& sampled, MedialPoints& pts,
+                SampleCounts& counts, int64_t& filled) {
   const int32_t n_side = int32_t{1} << grid.finest_level;
   const double half = 0.5 * grid.voxel_size;
   for (int pass = 0; pass < kFillPasses; ++pass) {
@@ -418,6 +421,7 @@ void fill_holes(const DistanceQuery& query, const VoxelGrid& grid, const MedialP
             // The tangent plane at x meets the cube v (|offset| <= half its extent along N).
             if (std::abs(dot(grid.center(grid.finest_level, v) - pts.position[n], normal)) > reach) continue;
             if (std::binary_search(pts.voxel.begin(), pts.voxel.end(), v)) continue;
+            if (!std::binary_search(sampled.begin(), sampled.end(), v)) continue;
             targets.emplace_back(v, static_cast<uint32_t>(n));
           }
     }
@@ -542,7 +546,11 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
   }
   const auto t_fill = std::chrono::steady_clock::now();
   const QueryCounts q_fill = query_counts();
-  fill_holes(query, grid, options, tolerances, pts, counts.local(), result.filled_voxels);
+  std::vector<VoxelIndex> sampled;
+  for (const Flagged& f : flagged) {
+    if (f.sampled) sampled.push_back(f.voxel);
+  }
+  fill_holes(query, grid, options, tolerances, sampled, pts, counts.local(), result.filled_voxels);
   result.queries.fill = query_counts() - q_fill;
   result.times.fill_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_fill).count();
   // Sampled voxels that kept no point (a point may also land in a voxel not flagged).
