@@ -172,6 +172,13 @@ Evaluation evaluate(const DistanceQuery& query, const VoxelGrid& grid, int32_t l
     e.corner_test = true;
     return e;
   }
+  if (block_level) {
+    // The lattice sampler builds this ball's candidate list anyway (the same radius) and
+    // applies the prune there: one range query per block instead of two.
+    e.verdict = all_inside ? Verdict::Flux : Verdict::Crossing;
+    e.subdivide = true;
+    return e;
+  }
   // Spec 2.3: every point of the ball has its closest triangle within D(c) + 2 rho of c.
   const bool listed = query.candidates(c, cc.distance + 2.0 * rho_test, kMaxCandidates, candidates);
   if (options.prune_non_salient && listed && cc.distance + rho_test < salience.min_radius &&
@@ -193,9 +200,9 @@ Evaluation evaluate(const DistanceQuery& query, const VoxelGrid& grid, int32_t l
     e.subdivide = true;
     return e;
   }
-  if (block_level || spread_tested) {
-    // Decided by the corner gradients (a block's children by their own, in the lattice
-    // sampler): 8 shared corners cost less than the flux's 128 samples.
+  if (spread_tested) {
+    // Decided by the corner gradients: 8 shared corners cost less than the flux's 128
+    // samples.
     e.verdict = Verdict::Flux;
     e.subdivide = true;
     return e;

@@ -67,6 +67,7 @@ struct Flagged {
 };
 
 struct BlockOutcome {
+  bool block_pruned = false;  // the block itself was pruned (its level's stats change)
   DetectLevelStats stats;
   int64_t interior = 0;
   std::vector<Flagged> flagged;
@@ -114,6 +115,7 @@ class BlockSampler {
     BlockOutcome out;
     out.stats.level = grid_.finest_level;
     const int32_t level = grid_.finest_level;
+    listed_ = false;
     if (!search) {
       // Below a pruned voxel: only count the interior children.
       int32_t hint = block_foot.triangle;
@@ -135,6 +137,20 @@ class BlockSampler {
     const Vec3 cb = grid_.center(level - 1, block);
     listed_ = query_.candidates(cb, block_foot.distance + 6.0 * rho_, kMaxBlockCandidates, list_);
     if (!listed_) ++counts.list_overflows;
+    // The octree's prune for the block's ball (c_B, 3 rho), whose spec 2.3 list this is
+    // (detect_medial_blocks leaves it to us).
+    const SalienceBounds bounds{options_.min_object_angle, tol_.min_radius};
+    if (options_.detect.prune_non_salient && listed_ && block_foot.distance + 3.0 * rho_ < bounds.min_radius &&
+        normals_within_cone(query_.face_normals(), list_.triangles, bounds.min_object_angle)) {
+      out.block_pruned = true;
+      if (block_foot.distance >= 3.0 * rho_) {
+        out.interior = 8;  // inside and without a salient point: counted whole, as the octree does
+        return out;
+      }
+      BlockOutcome counted = examine(block, block_foot, false, counts, hits);  // crossing: count its children
+      counted.block_pruned = true;
+      return counted;
+    }
     known_.fill(false);
     shot_.fill(false);
 
@@ -488,6 +504,7 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
   const size_t blocks = detect.blocks.size();
   DetectLevelStats stats;
   stats.level = grid.finest_level;
+  DetectLevelStats& block_stats = detect.levels.back();  // the block level
   std::vector<Flagged> flagged;
   tbb::enumerable_thread_specific<std::vector<Hit>> local_hits;
   std::vector<BlockOutcome> outcome(std::min(blocks, kBatch));
@@ -505,6 +522,10 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
     // Fold in block order: integer sums, and the flagged voxels sorted below.
     for (size_t n = begin; n < end; ++n) {
       const BlockOutcome& o = outcome[n - begin];
+      if (o.block_pruned) {
+        ++block_stats.pruned;
+        --block_stats.flagged;
+      }
       stats.examined += o.stats.examined;
       stats.outside += o.stats.outside;
       stats.crossing += o.stats.crossing;

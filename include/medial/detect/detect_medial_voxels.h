@@ -119,7 +119,8 @@ DetectResult detect_medial_voxels(const DistanceQuery& query, const VoxelGrid& g
 
 // The same octree stopped one level short of the finest: the voxels it would subdivide
 // there become `blocks`, whose children the lattice sampler examines with one candidate
-// list per block (see lattice_sampler.h). The block level computes no flux; `finest`,
+// list per block (see lattice_sampler.h). The block level computes no flux and leaves the
+// prune (SalienceBounds) to the sampler, which builds the same candidate list; `finest`,
 // `crossing`, `corner_test`, `centre_feet` stay empty and the finest level's stats and
 // interior count are left to the sampler. Requires start_level < finest level.
 DetectResult detect_medial_blocks(const DistanceQuery& query, const VoxelGrid& grid, const DetectOptions& options,
