@@ -5,6 +5,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <cmath>
@@ -27,7 +28,7 @@ class LatticeFeet {
       if (!use[n]) continue;
       for (int corner = 0; corner < 8; ++corner) keys_.push_back(corner_key(voxels[n], corner));
     }
-    std::sort(keys_.begin(), keys_.end());
+    tbb::parallel_sort(keys_.begin(), keys_.end());
     keys_.erase(std::unique(keys_.begin(), keys_.end()), keys_.end());
     feet_.resize(keys_.size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, keys_.size(), 256), [&](const tbb::blocked_range<size_t>& r) {

@@ -7,6 +7,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <cmath>
@@ -320,7 +321,7 @@ DetectResult detect_to_level(const DistanceQuery& query, const VoxelGrid& grid, 
     }
     result.levels.push_back(stats);
     if (finest || block_level) break;
-    std::sort(next.begin(), next.end());
+    tbb::parallel_sort(next.begin(), next.end());
     current = std::move(next);
   }
   return result;

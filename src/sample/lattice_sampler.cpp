@@ -22,6 +22,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <array>
@@ -441,7 +442,7 @@ void fill_holes(const DistanceQuery& query, const VoxelGrid& grid, const MedialP
             targets.emplace_back(v, static_cast<uint32_t>(n));
           }
     }
-    std::sort(targets.begin(), targets.end());
+    tbb::parallel_sort(targets.begin(), targets.end());
     targets.erase(std::unique(targets.begin(), targets.end(),
                               [](const auto& a, const auto& b) { return a.first == b.first; }),
                   targets.end());
@@ -538,7 +539,7 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
     if (progress) progress("sample blocks", static_cast<int64_t>(end), static_cast<int64_t>(blocks));
   }
   detect.levels.push_back(stats);
-  std::sort(flagged.begin(), flagged.end());
+  tbb::parallel_sort(flagged.begin(), flagged.end());
   for (const Flagged& f : flagged) {
     detect.finest.push_back(f.voxel);
     detect.crossing.push_back(f.crossing ? 1 : 0);
@@ -550,7 +551,7 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
   for (std::vector<Hit>& h : local_hits) hits.insert(hits.end(), h.begin(), h.end());
   // Sorted by voxel, preference and origin: the same whatever the threads did. A lattice
   // point on a face shared by two blocks is shot by both, with identical results.
-  std::sort(hits.begin(), hits.end());
+  tbb::parallel_sort(hits.begin(), hits.end());
   MedialPoints& pts = result.points;
   for (size_t e = 0; e < hits.size(); ++e) {
     if (e > 0 && hits[e].voxel == hits[e - 1].voxel) {
