@@ -51,11 +51,20 @@ RetractResult retract(const DistanceQuery& query, const Vec3& p, const ClosestPo
     };
     double lo = 0.0, hi = length, f_lo = gap(lo), f_hi = gap(hi);
     if (f_lo >= 0.0 && f_hi < 0.0) {
-      // Illinois regula falsi: superlinear on the near-linear gap, never leaves [lo, hi].
+      // Illinois regula falsi: exact in one step where the gap is linear (face feet), and
+      // never leaves [lo, hi]. The estimate is the last point, or the bracket's middle once
+      // it is narrow.
       int side = 0;
-      for (int it = 0; it < 40 && hi - lo > 0.05 * tolerance; ++it) {
+      double mid = 0.5 * (lo + hi);
+      for (int it = 0; it < 40; ++it) {
+        if (hi - lo <= 0.05 * tolerance) {
+          mid = 0.5 * (lo + hi);
+          break;
+        }
         const double t = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
         const double f = gap(t);
+        mid = t;
+        if (std::abs(f) <= 0.01 * tolerance) break;
         if (f >= 0.0) {
           lo = t, f_lo = f;
           if (side == -1) f_hi *= 0.5;
@@ -66,7 +75,6 @@ RetractResult retract(const DistanceQuery& query, const Vec3& p, const ClosestPo
           side = 1;
         }
       }
-      const double mid = 0.5 * (lo + hi);
       const double half = 0.49 * tolerance;
       const Vec3 b = p + std::max(0.0, mid - half) * dir;
       const Vec3 a = p + std::min(length, mid + half) * dir;
