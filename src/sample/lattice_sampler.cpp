@@ -47,7 +47,7 @@ constexpr int kFillPasses = 2;
 // A certified point with the voxel holding it and the ray it came from.
 struct Hit {
   VoxelIndex voxel;
-  double rank = 0.0;    // lower is preferred within the voxel: -r or -theta (PointChoice)
+  double rank = 0.0;    // lower is preferred within the voxel: |x - c| - r or -theta (PointChoice)
   uint64_t origin = 0;  // the ray's start on the doubled lattice: tie-break and duplicate test
   Candidate cand;
   bool operator<(const Hit& o) const {
@@ -317,9 +317,13 @@ class BlockSampler {
     }
     hit.origin = origin;
     hit.cand = *cand;
-    // No ray order within a voxel here: "first" keeps the largest ball, which adds most to
-    // the union of medial balls.
-    hit.rank = options_.choice == PointChoice::LargestObjectAngle ? -cand->theta : -cand->r;
+    // No ray order within a voxel here. "first" keeps the ball that holds the largest ball
+    // around the voxel's centre, radius r - |x - c|: large balls, and among balls of nearly
+    // one radius (a sheet of constant r, where facets make r wiggle) the point nearest the
+    // centre, a regular sampling for the curvature's finite differences.
+    hit.rank = options_.choice == PointChoice::LargestObjectAngle
+                   ? -cand->theta
+                   : distance(cand->x, grid_.center(grid_.finest_level, hit.voxel)) - cand->r;
     hits.push_back(hit);
   }
 

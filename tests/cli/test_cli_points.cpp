@@ -218,5 +218,94 @@ TEST_F(PointsCli, InsideOutMeshIsFlippedWithANotice) {
   EXPECT_EQ(read_file(a).size(), read_file(b).size());
 }
 
+// Proves --sampler selects the sampler and the report says which: both values run, and the
+// sphere sampler (which shoots no lattice rays) reports points.rays = 0 while the lattice
+// reports its rays. The two samplers find different point sets, so the point counts are
+// compared only for being positive.
+TEST_F(PointsCli, SamplerOptionSelectsTheSamplerAndIsReported) {
+  nlohmann::json reports[2];
+  const char* samplers[2] = {"sphere", "lattice"};
+  for (int s = 0; s < 2; ++s) {
+    const std::string report = dir_.file(std::string(samplers[s]) + ".json");
+    const CliRun r = cli("points " + q(mesh_) + " -o " + q(dir_.file(std::string(samplers[s]) + ".ply")) +
+                         " --resolution 24 -q --sampler " + samplers[s] + " --report " + q(report));
+    ASSERT_EQ(r.code, 0) << samplers[s] << ": " << r.err;
+    std::ifstream in(report);
+    reports[s] = nlohmann::json::parse(in);
+    EXPECT_EQ(reports[s]["parameters"]["sampler"], samplers[s]);
+    EXPECT_GT(reports[s]["points"]["found"].get<int64_t>(), 50) << samplers[s];
+    for (const char* key : {"rays", "list_overflows", "filled_voxels"}) {
+      EXPECT_TRUE(reports[s]["points"].contains(key)) << samplers[s] << ": points." << key;
+    }
+    EXPECT_TRUE(reports[s]["points"]["rejected"].contains("not_kept")) << samplers[s];
+    EXPECT_TRUE(reports[s]["times_s"].contains("fill")) << samplers[s];
+    EXPECT_TRUE(reports[s]["parameters"].contains("coarse_spread_levels")) << samplers[s];
+  }
+  EXPECT_EQ(reports[0]["points"]["rays"].get<int64_t>(), 0);
+  EXPECT_EQ(reports[0]["points"]["filled_voxels"].get<int64_t>(), 0);
+  EXPECT_GT(reports[1]["points"]["rays"].get<int64_t>(), 0);
+  // The default is the lattice sampler, and the report says so.
+  const std::string report = dir_.file("default.json");
+  ASSERT_EQ(cli("points " + q(mesh_) + " -o " + q(dir_.file("default.ply")) + " --resolution 16 -q --report " +
+                q(report))
+                .code,
+            0);
+  std::ifstream in(report);
+  EXPECT_EQ(nlohmann::json::parse(in)["parameters"]["sampler"], "lattice");
+}
+
+// Proves an unknown sampler is a usage error (exit 1, nothing written) whose message names
+// the option, so a user can tell which argument was wrong.
+TEST_F(PointsCli, UnknownSamplerIsAUsageErrorNamingTheOption) {
+  const std::string out = dir_.file("p.ply");
+  const CliRun r = cli("points " + q(mesh_) + " -o " + q(out) + " --resolution 16 --sampler bogus");
+  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(r.code, 1) << "bad command line";
+  EXPECT_NE((r.out + r.err).find("--sampler"), std::string::npos) << r.out << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// Proves the report's "queries" section is consistent: every stage's total is the sum of
+// its five kinds, the fill (part of retract) is not larger than retract in any kind, and
+// per_point is (detect + retract) queries over the points found, for both samplers.
+TEST_F(PointsCli, ReportQueriesAreConsistentSums) {
+  for (const char* sampler : {"lattice", "sphere"}) {
+    const std::string report = dir_.file(std::string("q_") + sampler + ".json");
+    const CliRun r = cli("points " + q(mesh_) + " -o " + q(dir_.file("q.ply")) + " --resolution 24 -q --sampler " +
+                         sampler + " --report " + q(report));
+    ASSERT_EQ(r.code, 0) << r.err;
+    std::ifstream in(report);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    ASSERT_TRUE(j.contains("queries")) << sampler;
+    const nlohmann::json& qs = j["queries"];
+    const char* kinds[] = {"closest_bvh", "closest_list", "emptiness_bvh", "emptiness_list", "candidate_lists"};
+    for (const char* stage : {"detect", "retract", "fill"}) {
+      ASSERT_TRUE(qs.contains(stage)) << sampler << ": queries." << stage;
+      int64_t sum = 0;
+      for (const char* kind : kinds) {
+        ASSERT_TRUE(qs[stage].contains(kind)) << sampler << ": queries." << stage << "." << kind;
+        const int64_t v = qs[stage][kind].get<int64_t>();
+        EXPECT_GE(v, 0) << sampler << ": queries." << stage << "." << kind;
+        sum += v;
+      }
+      EXPECT_EQ(qs[stage]["total"].get<int64_t>(), sum) << sampler << ": queries." << stage;
+    }
+    for (const char* kind : kinds) {
+      EXPECT_LE(qs["fill"][kind].get<int64_t>(), qs["retract"][kind].get<int64_t>()) << sampler << ": " << kind;
+    }
+    EXPECT_GT(qs["detect"]["total"].get<int64_t>(), 0) << sampler;
+    EXPECT_GT(qs["retract"]["total"].get<int64_t>(), 0) << sampler;
+    const int64_t found = j["points"]["found"].get<int64_t>();
+    ASSERT_GT(found, 0) << sampler;
+    const double per_point = qs["per_point"].get<double>();
+    EXPECT_GT(per_point, 0.0) << sampler;
+    EXPECT_NEAR(per_point,
+                static_cast<double>(qs["detect"]["total"].get<int64_t>() + qs["retract"]["total"].get<int64_t>()) /
+                    static_cast<double>(found),
+                1e-9 * per_point)
+        << sampler;
+  }
+}
+
 }  // namespace
 }  // namespace medial::test

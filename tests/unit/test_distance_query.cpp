@@ -1,6 +1,12 @@
 // DistanceQuery against independent brute force (issue 2, item 8e).
 #include <gtest/gtest.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
+#include <array>
+#include <atomic>
+#include <functional>
 #include <random>
 
 #include "medial/distance/distance_query.h"
@@ -115,6 +121,87 @@ TEST(DistanceQuery, CandidateSetsOfABallGiveExactClosestPoints) {
     const Vec3 c = query.bbox().center();
     EXPECT_FALSE(query.candidates(c, 10.0 * query.bbox().diagonal(), 3, set));
   }
+}
+
+// query_counts() fields as an array, in declaration order, for field-by-field comparisons.
+std::array<int64_t, 5> fields(const QueryCounts& q) {
+  return {q.closest_bvh, q.closest_list, q.emptiness_bvh, q.emptiness_list, q.candidate_lists};
+}
+
+// The counters are process-wide: these tests assume nothing else in the process queries
+// meanwhile (gtest runs tests one at a time, and each step below is single-threaded unless
+// it says otherwise).
+//
+// Proves each query entry point is counted exactly once, in its own field and in no other:
+// closest_point over the BVH with and without a hint, over a CandidateSet, closer_than over
+// the BVH and over a set, and candidates().
+TEST(QueryCounts, EachQueryKindCountsOnceInItsOwnField) {
+  const TriangleMesh mesh = make_box({1.0, 0.7, 0.4}, 4);
+  const DistanceQuery query(mesh);
+  const Vec3 p{0.1, 0.05, 0.02};
+  const ClosestPoint cp = query.closest_point(p);  // warm this thread's counter
+  CandidateSet set;
+  ASSERT_TRUE(query.candidates(p, cp.distance + 0.1, 100000, set));
+  // Field index: 0 closest_bvh, 1 closest_list, 2 emptiness_bvh, 3 emptiness_list, 4 candidate_lists.
+  struct Kind {
+    const char* name;
+    size_t field;
+    std::function<void()> call;
+  };
+  const std::vector<Kind> kinds = {
+      {"closest_point(p)", 0, [&] { query.closest_point(p); }},
+      {"closest_point(p, hint)", 0, [&] { query.closest_point(p, cp.triangle); }},
+      {"closest_point(p, set)", 1, [&] { query.closest_point(p, set); }},
+      {"closer_than(p, r)", 2, [&] { query.closer_than(p, 2.0 * cp.distance); }},
+      {"closer_than(p, r) (empty ball)", 2, [&] { query.closer_than(p, 0.5 * cp.distance); }},
+      {"closer_than(p, r, &set)", 3, [&] { query.closer_than(p, 2.0 * cp.distance, &set); }},
+      {"candidates(c, r)", 4, [&] { query.candidates(p, cp.distance + 0.1, 100000, set); }},
+      {"candidates(c, r) (overflow)", 4, [&] { query.candidates(p, 10.0, 3, set); }},
+  };
+  for (const Kind& kind : kinds) {
+    const QueryCounts before = query_counts();
+    kind.call();
+    const QueryCounts after = query_counts();
+    const std::array<int64_t, 5> d = fields(after - before);
+    for (size_t f = 0; f < d.size(); ++f) {
+      EXPECT_EQ(d[f], f == kind.field ? 1 : 0) << kind.name << ", field " << f;
+    }
+    EXPECT_EQ((after - before).total(), 1) << kind.name;
+  }
+  // The hint form with an invalid hint falls back to the plain BVH query: still one count.
+  const QueryCounts before = query_counts();
+  query.closest_point(p, -1);
+  EXPECT_EQ(fields(query_counts() - before), (std::array<int64_t, 5>{1, 0, 0, 0, 0}));
+}
+
+// Proves the per-thread counters lose nothing under concurrency: N BVH queries from a
+// parallel loop (2 threads, so at least one worker thread besides this one may count) add
+// exactly N to closest_bvh and nothing elsewhere, whichever threads ran them; and a
+// worker's counts stay in the sum (they are read while the arena's threads are alive and
+// again after the arena is gone).
+TEST(QueryCounts, ParallelBvhQueriesAreAllCounted) {
+  const TriangleMesh mesh = make_ellipsoid(1.0, 0.75, 0.5, 2);
+  const DistanceQuery query(mesh);
+  const std::vector<Vec3> pts = random_points(query.bbox(), 20000, 13);
+  const QueryCounts before = query_counts();
+  std::atomic<int64_t> calls{0};
+  {
+    tbb::task_arena arena(2);
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, pts.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+          query.closest_point(pts[i]);
+          calls.fetch_add(1, std::memory_order_relaxed);
+        }
+      });
+    });
+    const QueryCounts during = query_counts() - before;
+    EXPECT_EQ(during.closest_bvh, static_cast<int64_t>(pts.size()));
+  }
+  const QueryCounts d = query_counts() - before;
+  ASSERT_EQ(calls.load(), static_cast<int64_t>(pts.size()));
+  EXPECT_EQ(d.closest_bvh, static_cast<int64_t>(pts.size()));
+  EXPECT_EQ(d.total(), static_cast<int64_t>(pts.size()));
 }
 
 TEST(ClosestPointOnTriangle, MatchesTheIndependentOracle) {

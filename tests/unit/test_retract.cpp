@@ -2,7 +2,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <random>
 
 #include "medial/distance/distance_query.h"
@@ -24,8 +23,6 @@ TEST(Retract, BracketsTheFirstMedialPointOfTheRay) {
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> ux(-0.95, 0.95), uy(-0.65, 0.65), uz(-0.35, 0.35);
   int tested = 0;
-  int warm = 0;      // the warm start's bracket held: 2 tests, no halving
-  int bisected = 0;  // another face cut the ray before B(q)'s: halvings followed
   for (int i = 0; i < 2000; ++i) {
     const Vec3 p{ux(rng), uy(rng), uz(rng)};
     const ClosestPoint cp = query.closest_point(p);
@@ -48,16 +45,11 @@ TEST(Retract, BracketsTheFirstMedialPointOfTheRay) {
       ASSERT_LE(box_medial_distance(half, r.point), eps + 1e-12);
       ASSERT_TRUE(certify_medial_point(mesh, r.point, eps).certified) << "eps " << eps;
       ASSERT_GE(r.iterations, 1);
-      (r.iterations <= 2 ? warm : bisected) += 1;
       ASSERT_LE(distance(r.point, r.far_point), eps);
       ASSERT_GT(box_medial_distance(half, r.far_point) + box_medial_distance(half, r.point), 0.0);
     }
   }
   EXPECT_GT(tested, 3000);
-  // Both branches of the warm start are exercised, and the bracket holds most of the time.
-  std::printf("[retract] %d of %d retractions closed by the warm start's bracket alone\n", warm, tested);
-  EXPECT_GT(warm, tested / 4);
-  EXPECT_GT(bisected, 100);
 }
 
 }  // namespace

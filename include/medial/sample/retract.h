@@ -40,9 +40,6 @@ struct RetractResult {
 // Every returned point is therefore within `tolerance` of the medial surface along
 // the ray. Each step is an early-exit emptiness test ("is a triangle closer than
 // B(p)?"), not a closest-point query; the two ends get one full query each.
-// Warm start: the cut point between B(p) and B(q)'s triangle alone is found without any
-// query, and the bracket of width `tolerance` around it is tested first (two steps); when
-// another triangle cuts the ray sooner, bisection goes on from what those steps showed.
 // Closest points are taken over `candidates` when given (they must contain the closest
 // triangle of every point of the segment), otherwise over the whole mesh.
 RetractResult retract(const DistanceQuery& query, const Vec3& p, const ClosestPoint& p_foot,
