@@ -9,15 +9,18 @@
 // short list scans, where the sphere sampler pays a BVH query per voxel and 136 sphere
 // samples per flagged voxel.
 //
-// Children are classified exactly as the finest level of detect_medial_voxels() does
-// (outside, corner spread test, prune, crossing). Each sampled child shoots rays from its
-// centre and its corners (each lattice point once per block) along grad D, at most rho
-// far. A ray whose far end q = p + rho g is past the medial surface by RETRACT's test is
-// retracted onto its cut point, which is certified (certify()) and binned into the finest
-// voxel holding it, wherever that is. Each voxel keeps one point (PointChoice). The cut
-// point of every ray is a true medial point within epsilon, so the guarantee is the
-// sphere sampler's; only which points are found differs (docs/medial-points.md measures
-// it).
+// Children are classified as the finest level of detect_medial_voxels() does (outside,
+// prune, crossing, corner spread test), except that where a point may be salient by radius
+// alone the spread test takes the final flux threshold's object angle instead of the flux;
+// the block itself is pruned here, on its own list. Each sampled child shoots rays along
+// grad D from its centre (at most 2 rho far) and its corners (rho; each lattice point once
+// per block). A ray whose far end q is past the medial surface by RETRACT's test is
+// retracted onto its cut point, unless its two end spokes predict a non-salient point;
+// the point is certified (certify()) and binned into the finest voxel holding it, wherever
+// that is. Each voxel keeps one point (PointChoice). Then neighbour-guided rays
+// (fill_holes) reach the voxels next to a sheet that no lattice ray did. The cut point of
+// every ray is a true medial point within epsilon, so the guarantee is the sphere
+// sampler's; only which points are found differs (docs/medial-points.md measures it).
 #include "lattice_sampler.h"
 
 #include <tbb/blocked_range.h>
@@ -36,7 +39,7 @@ namespace medial::detail {
 
 namespace {
 
-constexpr size_t kBatch = 1 << 12;
+constexpr size_t kBatch = 1 << 15;
 // The block's list covers a ball of 3 rho (radius D(c_B) + 6 rho), thicker than the sphere
 // sampler's per-voxel lists: a larger cap before the BVH takes over.
 constexpr size_t kMaxBlockCandidates = 4 * kMaxCandidates;
@@ -363,9 +366,9 @@ class HoleFiller {
     const Vec3 y = c - dot(c - x, normal) * normal;
     const ClosestPoint cc = query_.closest_point(c, hint_);
     hint_ = cc.triangle;
-    // Every point below is within 2 rho of c: |y - c| <= rho, the start rho / 2 further,
-    // the ray rho / 2 past y.
-    const bool listed = query_.candidates(c, cc.distance + 4.0 * rho_, kMaxBlockCandidates, list_);
+    // Every point below is within 2.5 rho of c: |y - c| <= rho (the plane meets the cube),
+    // the start rho / 2 further, and the ray at most rho long.
+    const bool listed = query_.candidates(c, cc.distance + 5.0 * rho_, kMaxBlockCandidates, list_);
     if (!listed) ++counts.list_overflows;
     const CandidateSet* list = listed ? &list_ : nullptr;
     for (const Vec3& spoke : {ua, ub}) {
