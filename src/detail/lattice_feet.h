@@ -18,6 +18,14 @@
 
 namespace medial::detail {
 
+// Whether two of the n unit gradients g[] are more than acos(max_cos) apart.
+inline bool gradients_spread(const Vec3* g, int n, double max_cos) {
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      if (dot(g[i], g[j]) < max_cos) return true;
+  return false;
+}
+
 class LatticeFeet {
  public:
   // The corners of voxels[n] (at `level`) for every n with use[n] != 0.
@@ -72,11 +80,7 @@ class LatticeFeet {
       const ClosestPoint& cp = foot(key);
       if (cp.inside && cp.distance > 0.0) g[n++] = (position(key) - cp.point) / cp.distance;
     }
-    const double max_cos = std::cos(min_angle);
-    for (int i = 0; i < n; ++i)
-      for (int j = i + 1; j < n; ++j)
-        if (dot(g[i], g[j]) < max_cos) return true;
-    return false;
+    return gradients_spread(g, n, std::cos(min_angle));
   }
 
  private:

@@ -33,6 +33,7 @@
 #include <cmath>
 
 #include "detail/candidate_cap.h"
+#include "detail/lattice_feet.h"
 #include "medial/detect/detect_medial_voxels.h"
 
 namespace medial::detail {
@@ -252,10 +253,7 @@ class BlockSampler {
       const ClosestPoint& cp = corner_foot(index);
       if (cp.inside && cp.distance > 0.0) g[n++] = (corner_position(index) - cp.point) / cp.distance;
     }
-    for (int i = 0; i < n; ++i)
-      for (int j = i + 1; j < n; ++j)
-        if (dot(g[i], g[j]) < max_cos) return true;
-    return false;
+    return gradients_spread(g, n, max_cos);
   }
 
   // SalienceBounds' prune for the child's ball (c, rho): its spec 2.3 list is within the
@@ -476,23 +474,13 @@ void fill_holes(const DistanceQuery& query, const VoxelGrid& grid, const MedialP
     size_t a = 0;
     int64_t added = 0;
     auto push_old = [&](size_t n) {
-      merged.position.push_back(pts.position[n]);
-      merged.radius.push_back(pts.radius[n]);
-      merged.object_angle.push_back(pts.object_angle[n]);
-      merged.spoke_a.push_back(pts.spoke_a[n]);
-      merged.spoke_b.push_back(pts.spoke_b[n]);
-      merged.voxel.push_back(pts.voxel[n]);
+      append(merged, {pts.position[n], pts.radius[n], pts.object_angle[n], pts.spoke_a[n], pts.spoke_b[n]},
+             pts.voxel[n]);
     };
     for (size_t t = 0; t < targets.size(); ++t) {
       if (!found[t]) continue;
       while (a < pts.size() && pts.voxel[a] < targets[t].first) push_old(a++);
-      const Candidate& cand = *found[t];
-      merged.position.push_back(cand.x);
-      merged.radius.push_back(cand.r);
-      merged.object_angle.push_back(cand.theta);
-      merged.spoke_a.push_back(cand.ua);
-      merged.spoke_b.push_back(cand.ub);
-      merged.voxel.push_back(targets[t].first);
+      append(merged, *found[t], targets[t].first);
       ++added;
     }
     while (a < pts.size()) push_old(a++);
@@ -565,13 +553,7 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
       if (hits[e].origin != hits[e - 1].origin) ++result.rejected.not_kept;
       continue;
     }
-    const Candidate& cand = hits[e].cand;
-    pts.position.push_back(cand.x);
-    pts.radius.push_back(cand.r);
-    pts.object_angle.push_back(cand.theta);
-    pts.spoke_a.push_back(cand.ua);
-    pts.spoke_b.push_back(cand.ub);
-    pts.voxel.push_back(hits[e].voxel);
+    append(pts, hits[e].cand, hits[e].voxel);
   }
   const auto t_fill = std::chrono::steady_clock::now();
   const QueryCounts q_fill = query_counts();

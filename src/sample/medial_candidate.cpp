@@ -5,6 +5,15 @@
 
 namespace medial::detail {
 
+void append(MedialPoints& points, const Candidate& cand, const VoxelIndex& v) {
+  points.position.push_back(cand.x);
+  points.radius.push_back(cand.r);
+  points.object_angle.push_back(cand.theta);
+  points.spoke_a.push_back(cand.ua);
+  points.spoke_b.push_back(cand.ub);
+  points.voxel.push_back(v);
+}
+
 void add(RejectionCounts& a, const RejectionCounts& b) {
   a.sample_outside += b.sample_outside;
   a.no_reentry += b.no_reentry;

@@ -35,6 +35,9 @@ struct SampleCounts {
   int64_t list_overflows = 0;  // candidate lists abandoned for the BVH (over the cap)
 };
 
+// Appends the candidate as point n of `points`, in voxel v.
+void append(MedialPoints& points, const Candidate& cand, const VoxelIndex& v);
+
 // a += b, field by field.
 void add(RejectionCounts& a, const RejectionCounts& b);
 

@@ -247,13 +247,7 @@ MedialPointsResult find_medial_points(const DistanceQuery& query, const MedialPo
       } else if (!outcome.point) {
         ++result.voxels_without_point;
       } else {
-        const Candidate& cand = *outcome.point;
-        pts.position.push_back(cand.x);
-        pts.radius.push_back(cand.r);
-        pts.object_angle.push_back(cand.theta);
-        pts.spoke_a.push_back(cand.ua);
-        pts.spoke_b.push_back(cand.ub);
-        pts.voxel.push_back(voxels[n]);
+        detail::append(pts, *outcome.point, voxels[n]);
       }
     }
     if (progress) progress("retract", static_cast<int64_t>(end), static_cast<int64_t>(voxels.size()));
