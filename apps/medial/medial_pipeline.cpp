@@ -67,7 +67,8 @@ void add_medial_options(CLI::App* app, MedialArgs& args) {
                   "Keep points whose radius is at least this, model units [default: " +
                       std::to_string(defaults.min_radius_rel_bbox).substr(0, 4) + " x longest bbox side]")
       ->check(CLI::NonNegativeNumber);
-  app->add_option("--choice", args.choice, "Which salient point a voxel keeps: first (in sample order) or max-angle")
+  app->add_option("--choice", args.choice, "Which salient point a voxel keeps: first (sphere sampler: the first accepted ray; lattice: the "
+                  "largest r - |x - c|) or max-angle (the largest object angle)")
       ->default_val(args.choice)
       ->check(CLI::IsMember({"first", "max-angle"}));
   app->add_option("--sampler", args.sampler,

@@ -34,7 +34,8 @@ struct MedialPoints {
 
 // Which salient point of a voxel is kept.
 enum class PointChoice : uint8_t {
-  FirstAccepted = 0,    // the first accepted sample in direction order (spec 4.1.7)
+  FirstAccepted = 0,    // sphere sampler: the first accepted sample in direction order (spec 4.1.7);
+                        // lattice sampler (no ray order): the largest r - |x - c|, c the voxel centre
   LargestObjectAngle,   // the accepted candidate with the largest object angle
 };
 
@@ -66,8 +67,8 @@ struct MedialPointsOptions {
   double min_radius_rel_bbox = 0.25;
   PointChoice choice = PointChoice::FirstAccepted;
   Sampler sampler = Sampler::LatticeRays;
-  // Rays per flagged finest voxel: its 8 corners, then this many spherical-Fibonacci
-  // directions on its circumscribed sphere (spec 4.1). Even, range [2, 4096].
+  // Sphere sampler: rays per flagged finest voxel, its 8 corners, then this many
+  // spherical-Fibonacci directions on its circumscribed sphere (spec 4.1). Even, [2, 4096].
   int32_t rays_per_voxel = 128;
   DetectOptions detect;
 
