@@ -102,6 +102,50 @@ bool voxel_of(const VoxelGrid& grid, const Vec3& x, VoxelIndex& v) {
   return true;
 }
 
+// Whether the cut point between p and q is clearly not salient, judged before RETRACT from
+// the spokes at its two ends (B(p) - p, and B(q) - q, which is the far spoke at the cut
+// unless another sheet lies between it and q): half their angle below min_object_angle / 2
+// and every point of the ray below min_radius. The factor 2 is the spread test's margin.
+bool predicted_not_salient(const Vec3& p, const ClosestPoint& cp, const Vec3& q, const ClosestPoint& cq,
+                           double reach, const MedialPointsOptions& options, const Tolerances& tol) {
+  if (!cq.inside || !(cq.distance > 0.0)) return false;
+  if (!(cp.distance + reach < tol.min_radius)) return false;
+  const Vec3 ua = cp.point - p;
+  const Vec3 ub = cq.point - q;
+  const double theta = 0.5 * std::atan2(norm(cross(ua, ub)), dot(ua, ub));
+  return theta < 0.5 * options.min_object_angle;
+}
+
+// One ray from p (foot cp) along grad D, at most `reach` far, over `list` when given (it
+// must cover the ray): the certified cut point, or none with the reason counted. With
+// `skip_predicted`, rays predicted_not_salient() are not retracted.
+std::optional<Candidate> ray_cut_point(const DistanceQuery& query, const Vec3& p, const ClosestPoint& cp,
+                                       double reach, const CandidateSet* list, bool skip_predicted,
+                                       const MedialPointsOptions& options, const Tolerances& tol,
+                                       SampleCounts& counts) {
+  RejectionCounts& rej = counts.rejected;
+  ++counts.rays;
+  if (!cp.inside || !(cp.distance > 0.0)) {
+    ++rej.sample_outside;
+    return std::nullopt;
+  }
+  const Vec3 g = (p - cp.point) / cp.distance;
+  const Vec3 q = p + reach * g;
+  const ClosestPoint cq = list ? query.closest_point(q, *list) : query.closest_point(q, cp.triangle);
+  // RETRACT's own test at the far end: q is past the medial surface as seen from p.
+  if (!past_medial_surface(cq, q, cp, tol.slack)) {
+    ++rej.same_gradient;
+    return std::nullopt;
+  }
+  if (skip_predicted && predicted_not_salient(p, cp, q, cq, reach, options, tol)) {
+    ++rej.predicted_not_salient;
+    return std::nullopt;
+  }
+  const RetractResult rr = retract(query, p, cp, q, cq, tol.epsilon, tol.foot_tolerance, tol.slack, list);
+  ++counts.retractions;
+  return certify(rr, options, tol, rej);
+}
+
 class BlockSampler {
  public:
   BlockSampler(const DistanceQuery& query, const VoxelGrid& grid, const MedialPointsOptions& options,
@@ -144,9 +188,8 @@ class BlockSampler {
     if (!listed_) ++counts.list_overflows;
     // The octree's prune for the block's ball (c_B, 3 rho), whose spec 2.3 list this is
     // (detect_medial_blocks leaves it to us).
-    const SalienceBounds bounds{options_.min_object_angle, tol_.min_radius};
-    if (options_.detect.prune_non_salient && listed_ && block_foot.distance + 3.0 * rho_ < bounds.min_radius &&
-        normals_within_cone(query_.face_normals(), list_.triangles, bounds.min_object_angle)) {
+    if (options_.detect.prune_non_salient && listed_ && block_foot.distance + 3.0 * rho_ < tol_.min_radius &&
+        normals_within_cone(query_.face_normals(), list_.triangles, options_.min_object_angle)) {
       out.block_pruned = true;
       if (block_foot.distance >= 3.0 * rho_) {
         out.interior = 8;  // inside and without a salient point: counted whole, as the octree does
@@ -159,7 +202,6 @@ class BlockSampler {
     known_.fill(false);
     shot_.fill(false);
 
-    const SalienceBounds salience{options_.min_object_angle, tol_.min_radius};
     for (int child = 0; child < 8; ++child) {
       const VoxelIndex v = child_of(block, child);
       const Vec3 c = grid_.center(level, v);
@@ -174,12 +216,12 @@ class BlockSampler {
       f.voxel = v;
       f.centre = cc;
       const bool all_inside = cc.distance >= rho_;
-      const bool small_radius = cc.distance + rho_ < salience.min_radius;
+      const bool small_radius = cc.distance + rho_ < tol_.min_radius;
       if (options_.detect.corner_spread_rel_angle > 0.0 && all_inside) {
         f.corner_test = true;
       } else {
         if (options_.detect.prune_non_salient && small_radius &&
-            prunable(c, cc.distance, salience.min_object_angle)) {
+            prunable(c, cc.distance, options_.min_object_angle)) {
           ++out.stats.pruned;
           continue;
         }
@@ -271,49 +313,15 @@ class BlockSampler {
     return normals_within_cone(query_.face_normals(), child_list_.triangles, min_object_angle);
   }
 
-  // Whether the cut point between p and q is clearly not salient, judged before RETRACT from
-  // the spokes at its two ends (B(p) - p, and B(q) - q, which is the far spoke at the cut
-  // unless another sheet lies between it and q): half their angle below min_object_angle / 2
-  // and every point of the ray below min_radius. The factor 2 is the spread test's margin.
-  bool predicted_not_salient(const Vec3& p, const ClosestPoint& cp, const Vec3& q, const ClosestPoint& cq,
-                             double reach) const {
-    if (!cq.inside || !(cq.distance > 0.0)) return false;
-    if (!(cp.distance + reach < tol_.min_radius)) return false;
-    const Vec3 ua = cp.point - p;
-    const Vec3 ub = cq.point - q;
-    const double theta = 0.5 * std::atan2(norm(cross(ua, ub)), dot(ua, ub));
-    return theta < 0.5 * options_.min_object_angle;
-  }
-
-  // One ray from p (foot cp) along grad D, at most `reach` far.
+  // One ray from p (foot cp), its cut point binned into the voxel that holds it.
   void shoot(const Vec3& p, const ClosestPoint& cp, double reach, uint64_t origin, SampleCounts& counts,
              std::vector<Hit>& hits) {
-    RejectionCounts& rej = counts.rejected;
-    ++counts.rays;
-    if (!cp.inside || !(cp.distance > 0.0)) {
-      ++rej.sample_outside;
-      return;
-    }
-    const CandidateSet* list = listed_ ? &list_ : nullptr;
-    const Vec3 g = (p - cp.point) / cp.distance;
-    const Vec3 q = p + reach * g;
-    const ClosestPoint cq = closest(q);
-    // RETRACT's own test at the far end: q is past the medial surface as seen from p.
-    if (!past_medial_surface(cq, q, cp, tol_.slack)) {
-      ++rej.same_gradient;
-      return;
-    }
-    if (predicted_not_salient(p, cp, q, cq, reach)) {
-      ++rej.predicted_not_salient;
-      return;
-    }
-    const RetractResult rr = retract(query_, p, cp, q, cq, tol_.epsilon, tol_.foot_tolerance, tol_.slack, list);
-    ++counts.retractions;
-    const std::optional<Candidate> cand = certify(rr, options_, tol_, rej);
+    const std::optional<Candidate> cand =
+        ray_cut_point(query_, p, cp, reach, listed_ ? &list_ : nullptr, true, options_, tol_, counts);
     if (!cand) return;
     Hit hit;
     if (!voxel_of(grid_, cand->x, hit.voxel)) {
-      ++rej.outside_voxel;
+      ++counts.rejected.outside_voxel;
       return;
     }
     hit.origin = origin;
@@ -374,25 +382,10 @@ class HoleFiller {
       if (!(len > 0.0)) continue;
       const Vec3 p = y + (0.5 * rho_ / len) * spoke;
       const ClosestPoint cp = list ? query_.closest_point(p, *list) : query_.closest_point(p, hint_);
-      ++counts.rays;
-      RejectionCounts& rej = counts.rejected;
-      if (!cp.inside || !(cp.distance > 0.0)) {
-        ++rej.sample_outside;
-        continue;
-      }
-      const Vec3 g = (p - cp.point) / cp.distance;
-      const Vec3 q = p + rho_ * g;
-      const ClosestPoint cq = list ? query_.closest_point(q, *list) : query_.closest_point(q, cp.triangle);
-      if (!past_medial_surface(cq, q, cp, tol_.slack)) {
-        ++rej.same_gradient;
-        continue;
-      }
-      const RetractResult rr = retract(query_, p, cp, q, cq, tol_.epsilon, tol_.foot_tolerance, tol_.slack, list);
-      ++counts.retractions;
-      std::optional<Candidate> cand = certify(rr, options_, tol_, rej);
+      const std::optional<Candidate> cand = ray_cut_point(query_, p, cp, rho_, list, false, options_, tol_, counts);
       if (!cand) continue;
       if (!grid_.contains(v, cand->x)) {
-        ++rej.outside_voxel;
+        ++counts.rejected.outside_voxel;
         continue;
       }
       return cand;
@@ -463,12 +456,7 @@ void fill_holes(const DistanceQuery& query, const VoxelGrid& grid, const MedialP
                                pts.spoke_a[n], pts.spoke_b[n], local);
       }
     });
-    for (const SampleCounts& c : local_counts) {
-      counts.rays += c.rays;
-      counts.retractions += c.retractions;
-      counts.list_overflows += c.list_overflows;
-      add(counts.rejected, c.rejected);
-    }
+    for (const SampleCounts& c : local_counts) add(counts, c);
     // Merge the new points in voxel order.
     MedialPoints merged;
     size_t a = 0;

@@ -27,6 +27,13 @@ void add(RejectionCounts& a, const RejectionCounts& b) {
   a.predicted_not_salient += b.predicted_not_salient;
 }
 
+void add(SampleCounts& a, const SampleCounts& b) {
+  add(a.rejected, b.rejected);
+  a.retractions += b.retractions;
+  a.rays += b.rays;
+  a.list_overflows += b.list_overflows;
+}
+
 std::optional<Candidate> certify(const RetractResult& rr, const MedialPointsOptions& options,
                                  const Tolerances& resolved, RejectionCounts& rej) {
   if (!rr.far_end_inside) {

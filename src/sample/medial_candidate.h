@@ -40,6 +40,7 @@ void append(MedialPoints& points, const Candidate& cand, const VoxelIndex& v);
 
 // a += b, field by field.
 void add(RejectionCounts& a, const RejectionCounts& b);
+void add(SampleCounts& a, const SampleCounts& b);
 
 // The candidate a retraction gives, or none with the reason counted in `rej`: the far end
 // left the solid, the point is too close to the boundary, it is not salient, or its object

@@ -155,6 +155,48 @@ VoxelOutcome sample_voxel(const DistanceQuery& query, const VoxelGrid& grid, con
   return outcome;
 }
 
+// The sphere sampler over detect_medial_voxels()'s finest voxels: fills result.points and
+// the voxel counts, in voxel order.
+void sample_by_sphere_rays(const DistanceQuery& query, const MedialPointsOptions& options, const Resolved& resolved,
+                           const ProgressCallback& progress, MedialPointsResult& result,
+                           tbb::enumerable_thread_specific<VoxelCounts>& counts) {
+  const VoxelGrid& grid = result.detect.grid;
+  const std::vector<Vec3> directions = sample_directions(sphere_directions(options.rays_per_voxel));
+  const std::vector<VoxelIndex>& voxels = result.detect.finest;
+  const std::vector<uint8_t>& spread_applies = result.detect.corner_test;
+  const detail::LatticeFeet corners(query, grid, grid.finest_level, voxels, spread_applies);
+  MedialPoints& pts = result.points;
+  // Sample a batch in parallel, then append its points in voxel order.
+  std::vector<VoxelOutcome> found(std::min(voxels.size(), kBatch));
+  for (size_t begin = 0; begin < voxels.size(); begin += kBatch) {
+    const size_t end = std::min(voxels.size(), begin + kBatch);
+    tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 8), [&](const tbb::blocked_range<size_t>& r) {
+      CandidateSet candidates;
+      std::vector<Vec3> samples;
+      std::vector<ClosestPoint> feet;
+      VoxelCounts& local = counts.local();
+      for (size_t n = r.begin(); n != r.end(); ++n) {
+        found[n - begin] = sample_voxel(query, grid, voxels[n], result.detect.centre_feet[n],
+                                        result.detect.crossing[n] != 0, spread_applies[n] != 0, corners, directions,
+                                        options, resolved, candidates, samples, feet, local);
+      }
+    });
+    for (size_t n = begin; n < end; ++n) {
+      const VoxelOutcome& outcome = found[n - begin];
+      if (outcome.low_flux) {
+        ++result.low_flux_voxels;
+      } else if (outcome.low_spread) {
+        ++result.low_spread_voxels;
+      } else if (!outcome.point) {
+        ++result.voxels_without_point;
+      } else {
+        detail::append(pts, *outcome.point, voxels[n]);
+      }
+    }
+    if (progress) progress("retract", static_cast<int64_t>(end), static_cast<int64_t>(voxels.size()));
+  }
+}
+
 }  // namespace
 
 void MedialPointsOptions::validate() const {
@@ -208,50 +250,17 @@ MedialPointsResult find_medial_points(const DistanceQuery& query, const MedialPo
     DetectOptions detect = options.detect;
     detect.start_level = std::min(detect.start_level, grid.finest_level - 1);
     result.detect = detect_medial_blocks(query, grid, detect, salience, progress);
-    result.times.detect_s = seconds_since(t0);
-    result.queries.detect = query_counts() - q0;
-    t0 = std::chrono::steady_clock::now();
-    detail::sample_lattice_blocks(query, options, resolved, progress, result, counts);
   } else {
-  result.detect = detect_medial_voxels(query, grid, options.detect, salience, progress);
+    result.detect = detect_medial_voxels(query, grid, options.detect, salience, progress);
+  }
   result.times.detect_s = seconds_since(t0);
   result.queries.detect = query_counts() - q0;
 
   t0 = std::chrono::steady_clock::now();
-  const std::vector<Vec3> directions = sample_directions(sphere_directions(options.rays_per_voxel));
-  const std::vector<VoxelIndex>& voxels = result.detect.finest;
-  const std::vector<uint8_t>& spread_applies = result.detect.corner_test;
-  const detail::LatticeFeet corners(query, grid, grid.finest_level, voxels, spread_applies);
-  MedialPoints& pts = result.points;
-  // Sample a batch in parallel, then append its points in voxel order.
-  std::vector<VoxelOutcome> found(std::min(voxels.size(), kBatch));
-  for (size_t begin = 0; begin < voxels.size(); begin += kBatch) {
-    const size_t end = std::min(voxels.size(), begin + kBatch);
-    tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 8), [&](const tbb::blocked_range<size_t>& r) {
-      CandidateSet candidates;
-      std::vector<Vec3> samples;
-      std::vector<ClosestPoint> feet;
-      VoxelCounts& local = counts.local();
-      for (size_t n = r.begin(); n != r.end(); ++n) {
-        found[n - begin] = sample_voxel(query, grid, voxels[n], result.detect.centre_feet[n],
-                                        result.detect.crossing[n] != 0, spread_applies[n] != 0, corners, directions,
-                                        options, resolved, candidates, samples, feet, local);
-      }
-    });
-    for (size_t n = begin; n < end; ++n) {
-      const VoxelOutcome& outcome = found[n - begin];
-      if (outcome.low_flux) {
-        ++result.low_flux_voxels;
-      } else if (outcome.low_spread) {
-        ++result.low_spread_voxels;
-      } else if (!outcome.point) {
-        ++result.voxels_without_point;
-      } else {
-        detail::append(pts, *outcome.point, voxels[n]);
-      }
-    }
-    if (progress) progress("retract", static_cast<int64_t>(end), static_cast<int64_t>(voxels.size()));
-  }
+  if (options.sampler == Sampler::LatticeRays) {
+    detail::sample_lattice_blocks(query, options, resolved, progress, result, counts);
+  } else {
+    sample_by_sphere_rays(query, options, resolved, progress, result, counts);
   }
   // Integer sums: the same whatever the split between threads.
   for (const VoxelCounts& c : counts) {
