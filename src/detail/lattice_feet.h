@@ -28,7 +28,7 @@ inline bool gradients_spread(const Vec3* g, int n, double max_cos) {
 
 class LatticeFeet {
  public:
-  // The corners of voxels[n] (at `level`) for every n with use[n] != 0.
+  // The corners of voxels[n] (at `level`) for every n with use[n] != 0 (`use` may be longer).
   LatticeFeet(const DistanceQuery& query, const VoxelGrid& grid, int32_t level, const std::vector<VoxelIndex>& voxels,
               const std::vector<uint8_t>& use)
       : origin_(grid.origin), edge_(grid.edge(level)) {

@@ -267,7 +267,6 @@ DetectResult detect_to_level(const DistanceQuery& query, const VoxelGrid& grid, 
       });
       batch_voxels.clear();
       for (size_t n = begin; n < end; ++n) batch_voxels.push_back(current[n].voxel);
-      spread_tested.resize(end - begin);
       const detail::LatticeFeet corners(query, grid, level, batch_voxels, spread_tested);
       tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 16), [&](const tbb::blocked_range<size_t>& r) {
         CandidateSet candidates;
@@ -281,7 +280,6 @@ DetectResult detect_to_level(const DistanceQuery& query, const VoxelGrid& grid, 
                                      options, salience, directions, candidates);
         }
       });
-      spread_tested.resize(std::min(current.size(), kBatch));
       for (size_t n = begin; n < end; ++n) {
         const Evaluation& e = eval[n - begin];
         switch (e.verdict) {
