@@ -181,7 +181,7 @@ Evaluation evaluate(const DistanceQuery& query, const VoxelGrid& grid, int32_t l
     return e;
   }
   // Spec 2.3: every point of the ball has its closest triangle within D(c) + 2 rho of c.
-  const bool listed = query.candidates(c, cc.distance + 2.0 * rho_test, kMaxCandidates, candidates);
+  const bool listed = query.candidates(c, cc, rho_test, kMaxCandidates, candidates);
   if (options.prune_non_salient && listed && cc.distance + rho_test < salience.min_radius &&
       normals_within_cone(query.face_normals(), candidates.triangles, salience.min_object_angle)) {
     e.verdict = Verdict::Pruned;

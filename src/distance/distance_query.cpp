@@ -155,7 +155,23 @@ struct RangeSearch {
   size_t max_count;
   std::vector<std::pair<double, int32_t>>* out;  // (distance, triangle)
   bool overflow;
+  // The witness test of candidates(c, c_foot, reach): off when reach < 0.
+  Vec3 witness;            // s = B(c)
+  double witness_d2 = 0;   // (D(c) + margin)^2
+  double reach = -1.0;     // delta + margin
 };
+
+// Whether triangle t, at distance d from c, may hold B(q) for some |q - c| <= delta, by
+// the witness s = B(c): B(q) = y needs |q - y| <= |q - s|, and with q = c + u that is
+// |c - y|^2 - |c - s|^2 <= 2 u.(y - s) <= 2 delta |y - s| <= 2 delta max_vertex |v - s|.
+bool may_hold_foot(const RangeSearch& search, int32_t t, double d) {
+  if (search.reach < 0.0) return true;
+  const DistanceQuery::Impl& impl = *search.impl;
+  double far = 0.0;
+  for (int i = 0; i < 3; ++i) far = std::max(far, distance(impl.corner(t, i), search.witness));
+  const double near = std::max(0.0, d - impl.cull_margin);
+  return near * near - search.witness_d2 <= 2.0 * search.reach * (far + impl.cull_margin);
+}
 
 bool range_callback(RTCPointQueryFunctionArguments* args) {
   auto* search = static_cast<RangeSearch*>(args->userPtr);
@@ -166,7 +182,9 @@ bool range_callback(RTCPointQueryFunctionArguments* args) {
       impl.closest_on(t, search->c);
   const double d2 = squared_norm(tp.point - search->c);
   if (d2 > search->radius2) return false;  // radius2 includes the rounding margin
-  search->out->emplace_back(std::sqrt(d2), t);
+  const double d = std::sqrt(d2);
+  if (!may_hold_foot(*search, t, d)) return false;
+  search->out->emplace_back(d, t);
   if (search->out->size() > search->max_count) {
     search->overflow = true;
     args->query->radius = 0.0f;  // ends the traversal
@@ -450,6 +468,37 @@ void count(Counter c) {
   counters.bump(c);
 }
 
+// The candidates() range query, with or without the witness test.
+bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
+  count(kCandidateLists);
+  const DistanceQuery::Impl& m = *search.impl;
+  const Vec3& c = search.c;
+  out.center = c;
+  out.triangles.clear();
+  out.distances.clear();
+  std::vector<std::pair<double, int32_t>> found;
+  // Padded so that points a few ulps outside the ball still find their triangle.
+  const double padded = radius + m.cull_margin;
+  // With spatial splits Embree may report a triangle twice: count distinct ones.
+  search.radius2 = padded * padded;
+  const size_t max_count = search.max_count;
+  search.max_count = 2 * max_count + 8;
+  search.out = &found;
+  point_query(m.scene, c, radius + m.cull_margin, range_callback, &search);
+  if (search.overflow) return false;
+  std::sort(found.begin(), found.end());
+  found.erase(std::unique(found.begin(), found.end()), found.end());
+  if (found.size() > max_count) return false;
+  out.triangles.reserve(found.size());
+  out.distances.reserve(found.size());
+  for (const auto& [d, t] : found) {
+    out.distances.push_back(d);
+    out.triangles.push_back(t);
+  }
+  return true;
+}
+
+
 }  // namespace
 
 QueryCounts query_counts() {
@@ -535,28 +584,18 @@ std::vector<ClosestPoint> DistanceQuery::closest_points(const std::vector<Vec3>&
 }
 
 bool DistanceQuery::candidates(const Vec3& c, double radius, size_t max_count, CandidateSet& out) const {
-  count(kCandidateLists);
-  const Impl& m = *impl_;
-  out.center = c;
-  out.triangles.clear();
-  out.distances.clear();
-  std::vector<std::pair<double, int32_t>> found;
-  // Padded so that points a few ulps outside the ball still find their triangle.
-  const double padded = radius + m.cull_margin;
-  // With spatial splits Embree may report a triangle twice: count distinct ones.
-  RangeSearch search{&m, c, padded * padded, 2 * max_count + 8, &found, false};
-  point_query(m.scene, c, radius + m.cull_margin, range_callback, &search);
-  if (search.overflow) return false;
-  std::sort(found.begin(), found.end());
-  found.erase(std::unique(found.begin(), found.end()), found.end());
-  if (found.size() > max_count) return false;
-  out.triangles.reserve(found.size());
-  out.distances.reserve(found.size());
-  for (const auto& [d, t] : found) {
-    out.distances.push_back(d);
-    out.triangles.push_back(t);
-  }
-  return true;
+  RangeSearch search{impl_.get(), c, 0.0, max_count, nullptr, false, Vec3{}, 0.0, -1.0};
+  return range_candidates(search, radius, out);
+}
+
+bool DistanceQuery::candidates(const Vec3& c, const ClosestPoint& c_foot, double reach, size_t max_count,
+                               CandidateSet& out) const {
+  const double margin = impl_->cull_margin;
+  RangeSearch search{impl_.get(), c, 0.0, max_count, nullptr, false, Vec3{}, 0.0, -1.0};
+  search.witness = c_foot.point;
+  search.witness_d2 = (c_foot.distance + margin) * (c_foot.distance + margin);
+  search.reach = reach + margin;
+  return range_candidates(search, c_foot.distance + 2.0 * reach, out);
 }
 
 bool DistanceQuery::closer_than(const Vec3& p, double radius, const CandidateSet* candidates) const {

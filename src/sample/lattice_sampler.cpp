@@ -166,7 +166,18 @@ class BlockSampler {
     const int32_t level = grid_.finest_level;
     listed_ = false;
     if (!search) {
-      // Below a pruned voxel: only count the interior children.
+      // Below a pruned voxel: only count the interior children. The children's centres are
+      // rho from c_B, so where the ball (c_B, D(c_B)) holds them they share c_B's side.
+      if (block_foot.distance > rho_ * (1.0 + 1e-9)) {
+        out.stats.examined = 8;
+        if (!block_foot.inside) {
+          out.stats.outside = 8;
+          return out;
+        }
+        out.stats.count_only = 8;
+        out.interior = 8;
+        return out;
+      }
       int32_t hint = block_foot.triangle;
       for (int child = 0; child < 8; ++child) {
         const ClosestPoint cc = query_.closest_point(grid_.center(level, child_of(block, child)), hint);
@@ -184,7 +195,7 @@ class BlockSampler {
     block_ = block;
     hint_ = block_foot.triangle;
     const Vec3 cb = grid_.center(level - 1, block);
-    listed_ = query_.candidates(cb, block_foot.distance + 6.0 * rho_, kMaxBlockCandidates, list_);
+    listed_ = query_.candidates(cb, block_foot, 3.0 * rho_, kMaxBlockCandidates, list_);
     if (!listed_) ++counts.list_overflows;
     // The octree's prune for the block's ball (c_B, 3 rho), whose spec 2.3 list this is
     // (detect_medial_blocks leaves it to us).
@@ -374,7 +385,7 @@ class HoleFiller {
     hint_ = cc.triangle;
     // Every point below is within 2.5 rho of c: |y - c| <= rho (the plane meets the cube),
     // the start rho / 2 further, and the ray at most rho long.
-    const bool listed = query_.candidates(c, cc.distance + 5.0 * rho_, kMaxBlockCandidates, list_);
+    const bool listed = query_.candidates(c, cc, 2.5 * rho_, kMaxBlockCandidates, list_);
     if (!listed) ++counts.list_overflows;
     const CandidateSet* list = listed ? &list_ : nullptr;
     for (const Vec3& spoke : {ua, ub}) {

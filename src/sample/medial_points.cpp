@@ -79,7 +79,7 @@ VoxelOutcome sample_voxel(const DistanceQuery& query, const VoxelGrid& grid, con
   const int32_t level = grid.finest_level;
   const Vec3 c = grid.center(level, v);
   const double rho = grid.circumradius(level);
-  const bool listed = query.candidates(c, cc.distance + 2.0 * rho, kMaxCandidates, candidates);
+  const bool listed = query.candidates(c, cc, rho, kMaxCandidates, candidates);
   const CandidateSet* list = listed ? &candidates : nullptr;
   int32_t hint = cc.triangle;
   auto closest = [&](const Vec3& p) { return list ? query.closest_point(p, *list) : query.closest_point(p, hint); };

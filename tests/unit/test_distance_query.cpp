@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <functional>
@@ -121,6 +122,64 @@ TEST(DistanceQuery, CandidateSetsOfABallGiveExactClosestPoints) {
     const Vec3 c = query.bbox().center();
     EXPECT_FALSE(query.candidates(c, 10.0 * query.bbox().diagonal(), 3, set));
   }
+}
+
+// The witness-tested set of a ball (c, reach): still exact for every point of the ball,
+// boundary included, where the witness bound is tightest; never larger than the plain
+// spec 2.3 set; and much smaller next to a flat face, where the plain radius keeps a cap of
+// radius sqrt(4 D reach) around B(c) and the witness test about 2 reach plus a triangle.
+TEST(DistanceQuery, WitnessCandidateSetsAreExactAndTighter) {
+  for (const Shape& shape : shapes()) {
+    const DistanceQuery query(shape.mesh);
+    const std::vector<Vec3> centres = random_points(query.bbox(), 150, 13);
+    std::mt19937 rng(9);
+    std::normal_distribution<double> gauss;
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    CandidateSet set;
+    CandidateSet plain;
+    for (const double rel : {0.01, 0.05, 0.2}) {
+      const double reach = rel * query.bbox().longest_side();
+      for (const Vec3& c : centres) {
+        const ClosestPoint cc = query.closest_point(c);
+        ASSERT_TRUE(query.candidates(c, cc, reach, 100000, set));
+        ASSERT_TRUE(query.candidates(c, cc.distance + 2.0 * reach, 100000, plain));
+        ASSERT_TRUE(std::is_sorted(set.distances.begin(), set.distances.end()));
+        ASSERT_LE(set.size(), plain.size());
+        std::vector<int32_t> a = set.triangles, b = plain.triangles;
+        std::sort(a.begin(), a.end());
+        std::sort(b.begin(), b.end());
+        ASSERT_TRUE(std::includes(b.begin(), b.end(), a.begin(), a.end()));
+
+        for (int k = 0; k < 12; ++k) {
+          const Vec3 dir = normalized(Vec3{gauss(rng), gauss(rng), gauss(rng)});
+          // Half the points on the ball's sphere, where q = c + u has |u| = reach exactly.
+          const double len = k % 2 == 0 ? reach : reach * unit(rng);
+          const Vec3 p = c + dir * len;
+          const ClosestPoint full = query.closest_point(p);
+          const ClosestPoint listed = query.closest_point(p, set);
+          ASSERT_EQ(listed.distance, full.distance) << shape.name << " reach " << rel;
+          ASSERT_EQ(listed.triangle, full.triangle) << shape.name << " reach " << rel;
+          ASSERT_EQ(listed.inside, full.inside) << shape.name;
+          for (const double f : {0.999999, 1.000001}) {
+            const double r = full.distance * f;
+            ASSERT_EQ(query.closer_than(p, r, &set), full.distance < r) << shape.name;
+          }
+        }
+      }
+    }
+  }
+  // Next to a face of a finely meshed box: the witness set is a small fraction of the plain one.
+  const TriangleMesh box = make_box({1.0, 1.0, 1.0}, 40);
+  const DistanceQuery query(box);
+  const Vec3 c{0.0, 0.0, 0.6};  // 0.4 below the top face, 1.6 from the bottom one
+  const ClosestPoint cc = query.closest_point(c);
+  CandidateSet set;
+  CandidateSet plain;
+  ASSERT_TRUE(query.candidates(c, cc, 0.05, 1000000, set));
+  ASSERT_TRUE(query.candidates(c, cc.distance + 0.1, 1000000, plain));
+  // Plain: the top face within sqrt(0.5^2 - 0.4^2) = 0.3 of B(c), area 0.28; witness:
+  // |y - B(c)| <= 2 reach = 0.1 plus a triangle (0.07), area 0.09 (measured: 64 of 270).
+  EXPECT_LT(set.size() * 3, plain.size()) << set.size() << " of " << plain.size();
 }
 
 // query_counts() fields as an array, in declaration order, for field-by-field comparisons.

@@ -90,6 +90,17 @@ class DistanceQuery {
   // (c, rho). Returns false (leaving `out` empty) when more than `max_count` match.
   bool candidates(const Vec3& c, double radius, size_t max_count, CandidateSet& out) const;
 
+  // The triangles that may hold B(q) for some q with |q - c| <= reach, given B(c) = c_foot:
+  // those within D(c) + 2 reach of c (spec 2.3) that also pass the witness test
+  // d(c, T)^2 - D(c)^2 <= 2 reach max_{v of T} |v - B(c)|. (B(q) = y on T needs
+  // |q - y| <= |q - B(c)|; with q = c + u that is |c - y|^2 - D(c)^2 <= 2 u.(y - B(c)).)
+  // The test drops most of the cap around B(c) that the plain radius keeps: on a flat
+  // stretch of boundary, triangles within about 2 reach of B(c) instead of sqrt(4 D reach).
+  // Every triangle that attains D(q) passes, so closest points and emptiness tests over
+  // the set are exact (ties included) for every such q. False as above when over max_count.
+  bool candidates(const Vec3& c, const ClosestPoint& c_foot, double reach, size_t max_count,
+                  CandidateSet& out) const;
+
   // Ray parity, majority of three fixed directions. Exact up to float ray casting.
   bool inside_by_parity(const Vec3& p) const;
 
