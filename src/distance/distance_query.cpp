@@ -100,6 +100,23 @@ struct DistanceQuery::Impl {
     return std::abs(dot(plane_normal[static_cast<size_t>(t)], p - corner(t, 0))) > bound + cull_margin;
   }
 
+  // Whether triangle t, with list bounds b, certainly cannot come closer to p than
+  // `bound` (the same plane test as beyond(), then the bounding sphere's).
+  static bool beyond(const CandidateSet::Bounds& b, const Vec3& p, double bound) {
+    const Vec3 d = p - b.centre;
+    const double reach = bound + b.radius;
+    return squared_norm(d) > reach * reach || std::abs(dot(b.normal, p) - b.offset) > bound;
+  }
+
+  CandidateSet::Bounds bounds(int32_t t) const {
+    CandidateSet::Bounds b;
+    b.normal = plane_normal[static_cast<size_t>(t)];
+    b.offset = dot(b.normal, corner(t, 0));
+    b.centre = (corner(t, 0) + corner(t, 1) + corner(t, 2)) / 3.0;
+    for (int i = 0; i < 3; ++i) b.radius = std::max(b.radius, distance(corner(t, i), b.centre));
+    return b;
+  }
+
   // Exact closest point of triangle t to p.
   TrianglePoint closest_on(int32_t t, const Vec3& p) const {
     return closest_point_on_triangle(p, corner(t, 0), corner(t, 1), corner(t, 2));
@@ -476,6 +493,7 @@ bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
   out.center = c;
   out.triangles.clear();
   out.distances.clear();
+  out.bounds.clear();
   std::vector<std::pair<double, int32_t>> found;
   // Padded so that points a few ulps outside the ball still find their triangle.
   const double padded = radius + m.cull_margin;
@@ -491,9 +509,11 @@ bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
   if (found.size() > max_count) return false;
   out.triangles.reserve(found.size());
   out.distances.reserve(found.size());
+  out.bounds.reserve(found.size());
   for (const auto& [d, t] : found) {
     out.distances.push_back(d);
     out.triangles.push_back(t);
+    out.bounds.push_back(m.bounds(t));
   }
   return true;
 }
@@ -554,8 +574,8 @@ ClosestPoint DistanceQuery::closest_point(const Vec3& p, const CandidateSet& can
   TrianglePoint best{};
   for (size_t k = 0; k < candidates.triangles.size(); ++k) {
     if (candidates.distances[k] - offset > best_d) break;
+    if (Impl::beyond(candidates.bounds[k], p, best_d + m.cull_margin)) continue;
     const int32_t t = candidates.triangles[k];
-    if (m.beyond(t, p, best_d)) continue;
     const TrianglePoint tp = m.closest_on(t, p);
     const double d2 = squared_norm(tp.point - p);
     if (improves(d2, t, best_d2, best_t)) {
@@ -607,8 +627,8 @@ bool DistanceQuery::closer_than(const Vec3& p, double radius, const CandidateSet
     const double offset = distance(p, candidates->center) + m.cull_margin;
     for (size_t k = 0; k < candidates->triangles.size(); ++k) {
       if (candidates->distances[k] - offset > radius) break;
+      if (Impl::beyond(candidates->bounds[k], p, radius + m.cull_margin)) continue;
       const int32_t t = candidates->triangles[k];
-      if (m.beyond(t, p, radius)) continue;
       const TrianglePoint tp = m.closest_on(t, p);
       if (squared_norm(tp.point - p) < radius2) return true;
     }
