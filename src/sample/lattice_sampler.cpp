@@ -376,23 +376,31 @@ class HoleFiller {
              const Tolerances& tolerances)
       : query_(query), grid_(grid), options_(options), tol_(tolerances), rho_(grid.circumradius(grid.finest_level)) {}
 
-  // A point for voxel v from the point (x, ua, ub), or none.
+  // Takes the candidate list for the targets in block b (a voxel one level above the
+  // finest). Every point fill() queries for a target v in b is within 3.5 rho of c_B:
+  // |c_v - c_B| = rho, |y - c_v| <= rho (the plane meets the cube), the start rho / 2
+  // further, and the ray at most rho long.
+  void begin_block(const VoxelIndex& b, SampleCounts& counts) {
+    const Vec3 cb = grid_.center(grid_.finest_level - 1, b);
+    const ClosestPoint cbf = query_.closest_point(cb, hint_);
+    hint_ = cbf.triangle;
+    listed_ = query_.candidates(cb, cbf, 3.5 * rho_, kMaxBlockCandidates, list_);
+    if (!listed_) ++counts.list_overflows;
+  }
+
+  // A point for voxel v (in the block of the last begin_block()) from the point
+  // (x, ua, ub), or none.
   std::optional<Candidate> fill(const VoxelIndex& v, const Vec3& x, const Vec3& normal, const Vec3& ua,
                                 const Vec3& ub, SampleCounts& counts) {
     const Vec3 c = grid_.center(grid_.finest_level, v);
     const Vec3 y = c - dot(c - x, normal) * normal;
-    const ClosestPoint cc = query_.closest_point(c, hint_);
-    hint_ = cc.triangle;
-    // Every point below is within 2.5 rho of c: |y - c| <= rho (the plane meets the cube),
-    // the start rho / 2 further, and the ray at most rho long.
-    const bool listed = query_.candidates(c, cc, 2.5 * rho_, kMaxBlockCandidates, list_);
-    if (!listed) ++counts.list_overflows;
-    const CandidateSet* list = listed ? &list_ : nullptr;
+    const CandidateSet* list = listed_ ? &list_ : nullptr;
     for (const Vec3& spoke : {ua, ub}) {
       const double len = norm(spoke);
       if (!(len > 0.0)) continue;
       const Vec3 p = y + (0.5 * rho_ / len) * spoke;
       const ClosestPoint cp = list ? query_.closest_point(p, *list) : query_.closest_point(p, hint_);
+      if (!list) hint_ = cp.triangle;
       const std::optional<Candidate> cand = ray_cut_point(query_, p, cp, rho_, list, false, options_, tol_, counts);
       if (!cand) continue;
       if (!grid_.contains(v, cand->x)) {
@@ -411,6 +419,7 @@ class HoleFiller {
   const Tolerances& tol_;
   const double rho_;
   CandidateSet list_;
+  bool listed_ = false;
   int32_t hint_ = -1;
 };
 
@@ -431,40 +440,61 @@ void fill_holes(const DistanceQuery& query, const VoxelGrid& grid, const MedialP
   const double half = 0.5 * grid.voxel_size;
   for (int pass = 0; pass < kFillPasses; ++pass) {
     // (voxel, source point): each empty voxel once, from its first neighbour in voxel order.
-    std::vector<std::pair<VoxelIndex, uint32_t>> targets;
-    for (size_t n = 0; n < pts.size(); ++n) {
-      const Vec3 normal = spoke_normal(pts.spoke_a[n], pts.spoke_b[n]);
-      if (squared_norm(normal) == 0.0) continue;
-      const double reach = half * (std::abs(normal.x) + std::abs(normal.y) + std::abs(normal.z));
-      const VoxelIndex& v0 = pts.voxel[n];
-      for (int di = -1; di <= 1; ++di)
-        for (int dj = -1; dj <= 1; ++dj)
-          for (int dk = -1; dk <= 1; ++dk) {
-            const VoxelIndex v{v0[0] + di, v0[1] + dj, v0[2] + dk};
-            if (v == v0 || v[0] < 0 || v[1] < 0 || v[2] < 0 || v[0] >= n_side || v[1] >= n_side || v[2] >= n_side) {
-              continue;
+    tbb::enumerable_thread_specific<std::vector<std::pair<VoxelIndex, uint32_t>>> local_targets;
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, pts.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+      std::vector<std::pair<VoxelIndex, uint32_t>>& mine = local_targets.local();
+      for (size_t n = r.begin(); n != r.end(); ++n) {
+        const Vec3 normal = spoke_normal(pts.spoke_a[n], pts.spoke_b[n]);
+        if (squared_norm(normal) == 0.0) continue;
+        const double reach = half * (std::abs(normal.x) + std::abs(normal.y) + std::abs(normal.z));
+        const VoxelIndex& v0 = pts.voxel[n];
+        for (int di = -1; di <= 1; ++di)
+          for (int dj = -1; dj <= 1; ++dj)
+            for (int dk = -1; dk <= 1; ++dk) {
+              const VoxelIndex v{v0[0] + di, v0[1] + dj, v0[2] + dk};
+              if (v == v0 || v[0] < 0 || v[1] < 0 || v[2] < 0 || v[0] >= n_side || v[1] >= n_side ||
+                  v[2] >= n_side) {
+                continue;
+              }
+              // The tangent plane at x meets the cube v (|offset| <= half its extent along N).
+              if (std::abs(dot(grid.center(grid.finest_level, v) - pts.position[n], normal)) > reach) continue;
+              if (std::binary_search(pts.voxel.begin(), pts.voxel.end(), v)) continue;
+              if (!std::binary_search(sampled.begin(), sampled.end(), v)) continue;
+              mine.emplace_back(v, static_cast<uint32_t>(n));
             }
-            // The tangent plane at x meets the cube v (|offset| <= half its extent along N).
-            if (std::abs(dot(grid.center(grid.finest_level, v) - pts.position[n], normal)) > reach) continue;
-            if (std::binary_search(pts.voxel.begin(), pts.voxel.end(), v)) continue;
-            if (!std::binary_search(sampled.begin(), sampled.end(), v)) continue;
-            targets.emplace_back(v, static_cast<uint32_t>(n));
-          }
-    }
+      }
+    });
+    std::vector<std::pair<VoxelIndex, uint32_t>> targets;
+    for (const auto& mine : local_targets) targets.insert(targets.end(), mine.begin(), mine.end());
     tbb::parallel_sort(targets.begin(), targets.end());
     targets.erase(std::unique(targets.begin(), targets.end(),
                               [](const auto& a, const auto& b) { return a.first == b.first; }),
                   targets.end());
     if (targets.empty()) break;
+    // The targets by block, each block's in voxel order: one candidate list per block.
+    auto block_of = [](const VoxelIndex& v) { return VoxelIndex{v[0] >> 1, v[1] >> 1, v[2] >> 1}; };
+    std::vector<uint32_t> order(targets.size());
+    for (size_t t = 0; t < order.size(); ++t) order[t] = static_cast<uint32_t>(t);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](uint32_t a, uint32_t b) { return block_of(targets[a].first) < block_of(targets[b].first); });
+    std::vector<size_t> group_begin;
+    for (size_t k = 0; k < order.size(); ++k) {
+      if (k == 0 || block_of(targets[order[k]].first) != block_of(targets[order[k - 1]].first)) group_begin.push_back(k);
+    }
+    group_begin.push_back(order.size());
     std::vector<std::optional<Candidate>> found(targets.size());
     tbb::enumerable_thread_specific<SampleCounts> local_counts;
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, targets.size(), 16), [&](const tbb::blocked_range<size_t>& r) {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, group_begin.size() - 1, 8), [&](const tbb::blocked_range<size_t>& r) {
       HoleFiller filler(query, grid, options, tolerances);
       SampleCounts& local = local_counts.local();
-      for (size_t t = r.begin(); t != r.end(); ++t) {
-        const uint32_t n = targets[t].second;
-        found[t] = filler.fill(targets[t].first, pts.position[n], spoke_normal(pts.spoke_a[n], pts.spoke_b[n]),
-                               pts.spoke_a[n], pts.spoke_b[n], local);
+      for (size_t g = r.begin(); g != r.end(); ++g) {
+        filler.begin_block(block_of(targets[order[group_begin[g]]].first), local);
+        for (size_t k = group_begin[g]; k < group_begin[g + 1]; ++k) {
+          const size_t t = order[k];
+          const uint32_t n = targets[t].second;
+          found[t] = filler.fill(targets[t].first, pts.position[n], spoke_normal(pts.spoke_a[n], pts.spoke_b[n]),
+                                 pts.spoke_a[n], pts.spoke_b[n], local);
+        }
       }
     });
     for (const SampleCounts& c : local_counts) add(counts, c);
