@@ -43,13 +43,13 @@ struct DetectOptions {
   // point per voxel instead of the flux's 128. 0 disables the test (the flux decides).
   // Range [0, 1].
   double corner_spread_rel_angle = 0.5;
-  // The same test replaces the flux on this many levels above the finest (voxels 2 h and
-  // 4 h wide by default), for voxels whose ball is inside and cannot hold a point salient
+  // The same test replaces the flux on this many levels above the finest (voxels 2 h, 4 h
+  // and 8 h wide by default), for voxels whose ball is inside and cannot hold a point salient
   // by radius: their 8 corners (shared) decide instead of 128 flux samples, and the
   // interior, which the flux passes for the small object-angle sheets of every facet
   // pair, is dropped before the finest level. 0 keeps the flux on every coarse level.
   // Range [0, 8].
-  int32_t coarse_spread_levels = 2;
+  int32_t coarse_spread_levels = 3;
   // Skip balls that provably hold no salient medial point (see SalienceBounds). Turning
   // it off only costs time; it exists to measure the prune.
   bool prune_non_salient = true;
