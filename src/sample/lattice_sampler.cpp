@@ -544,7 +544,9 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
             sampler.examine(detect.blocks[n], detect.block_feet[n], detect.block_search[n] != 0, local, hits);
       }
     });
-    // Fold in block order: integer sums, and the flagged voxels sorted below.
+    // Fold in block order: integer sums here, the flagged voxels copied in parallel to
+    // their prefix-sum offsets and sorted below.
+    std::vector<size_t> offset(end - begin + 1, flagged.size());
     for (size_t n = begin; n < end; ++n) {
       const BlockOutcome& o = outcome[n - begin];
       if (o.block_pruned) {
@@ -558,18 +560,47 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
       stats.pruned += o.stats.pruned;
       stats.count_only += o.stats.count_only;
       detect.interior_voxels += o.interior;
-      flagged.insert(flagged.end(), o.flagged.begin(), o.flagged.end());
+      offset[n - begin + 1] = offset[n - begin] + o.flagged.size();
     }
+    flagged.resize(offset.back());
+    tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 256), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t n = r.begin(); n != r.end(); ++n) {
+        const std::vector<Flagged>& f = outcome[n - begin].flagged;
+        std::copy(f.begin(), f.end(), flagged.begin() + static_cast<std::ptrdiff_t>(offset[n - begin]));
+      }
+    });
     if (progress) progress("sample blocks", static_cast<int64_t>(end), static_cast<int64_t>(blocks));
   }
   detect.levels.push_back(stats);
-  tbb::parallel_sort(flagged.begin(), flagged.end());
-  for (const Flagged& f : flagged) {
-    detect.finest.push_back(f.voxel);
-    detect.crossing.push_back(f.crossing ? 1 : 0);
-    detect.corner_test.push_back(f.corner_test ? 1 : 0);
-    detect.centre_feet.push_back(f.centre);
-  }
+  // Voxel order through 16-byte keys (coordinates below 2^21 pack in lexicographic order),
+  // then the arrays gathered in parallel.
+  std::vector<std::pair<uint64_t, uint32_t>> order(flagged.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, flagged.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t k = r.begin(); k != r.end(); ++k) {
+      const VoxelIndex& v = flagged[k].voxel;
+      order[k] = {(uint64_t(uint32_t(v[0])) << 42) | (uint64_t(uint32_t(v[1])) << 21) | uint64_t(uint32_t(v[2])),
+                  static_cast<uint32_t>(k)};
+    }
+  });
+  tbb::parallel_sort(order.begin(), order.end());
+  const size_t n_flagged = flagged.size();
+  detect.finest.resize(n_flagged);
+  detect.crossing.resize(n_flagged);
+  detect.corner_test.resize(n_flagged);
+  detect.centre_feet.resize(n_flagged);
+  std::vector<uint8_t> sampled_flag(n_flagged);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n_flagged, 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t k = r.begin(); k != r.end(); ++k) {
+      const Flagged& f = flagged[order[k].second];
+      detect.finest[k] = f.voxel;
+      detect.crossing[k] = f.crossing ? 1 : 0;
+      detect.corner_test[k] = f.corner_test ? 1 : 0;
+      detect.centre_feet[k] = f.centre;
+      sampled_flag[k] = f.sampled ? 1 : 0;
+    }
+  });
+  std::vector<Flagged>().swap(flagged);
+  std::vector<std::pair<uint64_t, uint32_t>>().swap(order);
 
   std::vector<Hit> hits;
   for (std::vector<Hit>& h : local_hits) hits.insert(hits.end(), h.begin(), h.end());
@@ -587,21 +618,22 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
   const auto t_fill = std::chrono::steady_clock::now();
   const QueryCounts q_fill = query_counts();
   std::vector<VoxelIndex> sampled;
-  for (const Flagged& f : flagged) {
-    if (f.sampled) sampled.push_back(f.voxel);
+  for (size_t k = 0; k < n_flagged; ++k) {
+    if (sampled_flag[k]) sampled.push_back(detect.finest[k]);
   }
   fill_holes(query, grid, options, tolerances, sampled, pts, counts.local(), result.filled_voxels);
   result.queries.fill = query_counts() - q_fill;
   result.times.fill_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_fill).count();
   // Sampled voxels that kept no point (a point may also land in a voxel not flagged).
   size_t next = 0;
-  for (const Flagged& f : flagged) {
-    if (!f.sampled) {
+  for (size_t k = 0; k < n_flagged; ++k) {
+    if (!sampled_flag[k]) {
       ++result.low_spread_voxels;
       continue;
     }
-    while (next < pts.voxel.size() && pts.voxel[next] < f.voxel) ++next;
-    if (next == pts.voxel.size() || pts.voxel[next] != f.voxel) ++result.voxels_without_point;
+    const VoxelIndex& v = detect.finest[k];
+    while (next < pts.voxel.size() && pts.voxel[next] < v) ++next;
+    if (next == pts.voxel.size() || pts.voxel[next] != v) ++result.voxels_without_point;
   }
 }
 
