@@ -43,10 +43,9 @@ from bench_common import machine_description, run_timed, source_revision
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 MODELS = ["three_hole_torus.off", "pear.obj", "max_planck_head.obj", "venus.off"]
-QUERY_KINDS = ["closest_bvh", "closest_list", "emptiness_bvh", "emptiness_list", "candidate_lists",
-               "candidate_sublists"]
+QUERY_KINDS = ["closest_bvh", "closest_list", "emptiness_bvh", "emptiness_list", "candidate_lists"]
 BVH_KINDS = ["closest_bvh", "emptiness_bvh", "candidate_lists"]  # candidates() is a BVH range query
-LIST_KINDS = ["closest_list", "emptiness_list", "candidate_sublists"]
+LIST_KINDS = ["closest_list", "emptiness_list"]
 # The report's fill (neighbour-guided rays) is part of retract, in times_s and in queries alike.
 QUERY_STAGES = ["detect", "retract"]
 POINTS_STAGES = ["read", "prepare", "bvh", "detect", "retract"]
@@ -71,7 +70,6 @@ KIND_BENCHMARK = {
     "emptiness_bvh": "closer_than_miss",
     "emptiness_list": "closest_point_candidates",
     "candidate_lists": "candidates",
-    "candidate_sublists": "closest_point_candidates",  # one scan of a list, as a closest point over it
 }
 MICROBENCH_MESHES = ["venus", "spot"]  # preferred first; spot is always registered
 
@@ -316,12 +314,11 @@ def print_queries_table(rows, cells):
     print("\n# Distance queries (the report's `queries`: detect + retract, the fill being part of "
           "retract; per point = queries / medial points)")
     print_header(("model", "resolution", "queries", "per point", "closest BVH", "closest list",
-                  "emptiness BVH", "emptiness list", "candidate lists", "cutter lists", "BVH %", "list %",
-                  "of which fill"))
+                  "emptiness BVH", "emptiness list", "candidate lists", "BVH %", "list %", "of which fill"))
     broken = False
     for r in rows:
         if r["queries_total"] is None:
-            print_row([r["model"], r["resolution"], "no `queries` in the report"] + [""] * 10)
+            print_row([r["model"], r["resolution"], "no `queries` in the report"] + [""] * 9)
             continue
         total = r["queries_total"] or 1
         split = ([f"{100 * r['bvh_queries'] / total:.1f}", f"{100 * r['list_queries'] / total:.1f}"]

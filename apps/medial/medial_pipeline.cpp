@@ -19,8 +19,7 @@ nlohmann::json to_json(const Vec3& v) { return nlohmann::json::array({v.x, v.y, 
 nlohmann::json to_json(const QueryCounts& q) {
   return {{"closest_bvh", q.closest_bvh},       {"closest_list", q.closest_list},
           {"emptiness_bvh", q.emptiness_bvh},   {"emptiness_list", q.emptiness_list},
-          {"candidate_lists", q.candidate_lists}, {"candidate_sublists", q.candidate_sublists},
-          {"total", q.total()}};
+          {"candidate_lists", q.candidate_lists}, {"total", q.total()}};
 }
 
 namespace {

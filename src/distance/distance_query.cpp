@@ -77,7 +77,6 @@ struct DistanceQuery::Impl {
   BoundingBox box;
   std::vector<Vec3> face_normal;      // unit outward normal per triangle
   std::vector<Vec3> plane_normal;     // face_normal where accurate enough for beyond(), else 0
-  std::vector<CandidateSet::Bounds> triangle_bounds;  // plane and bounding sphere, #F
   std::vector<int32_t> neighbor;      // 3 per triangle: the triangle across edge (i, i+1)
   std::vector<Vec3> vertex_normal;    // angle-weighted pseudo-normal per vertex (unit)
   double cull_margin = 0.0;           // model units added to every float radius
@@ -109,21 +108,13 @@ struct DistanceQuery::Impl {
     return squared_norm(d) > reach * reach || std::abs(dot(b.normal, p) - b.offset) > bound;
   }
 
-  const CandidateSet::Bounds& bounds(int32_t t) const { return triangle_bounds[static_cast<size_t>(t)]; }
-
-  CandidateSet::Bounds make_bounds(int32_t t) const {
+  CandidateSet::Bounds bounds(int32_t t) const {
     CandidateSet::Bounds b;
     b.normal = plane_normal[static_cast<size_t>(t)];
     b.offset = dot(b.normal, corner(t, 0));
     b.centre = (corner(t, 0) + corner(t, 1) + corner(t, 2)) / 3.0;
     for (int i = 0; i < 3; ++i) b.radius = std::max(b.radius, distance(corner(t, i), b.centre));
     return b;
-  }
-
-  // Per-thread scratch for candidates(from, ...).
-  static std::vector<std::pair<double, size_t>>& scratch() {
-    thread_local std::vector<std::pair<double, size_t>> s;
-    return s;
   }
 
   // Exact closest point of triangle t to p.
@@ -187,16 +178,16 @@ struct RangeSearch {
   double reach = -1.0;     // delta + margin
 };
 
-// Whether triangle t, at distance at least d from c, may hold B(q) for some |q - c| <= delta,
-// by the witness s = B(c): B(q) = y needs |q - y| <= |q - s|, and with q = c + u that is
+// Whether triangle t, at distance d from c, may hold B(q) for some |q - c| <= delta, by
+// the witness s = B(c): B(q) = y needs |q - y| <= |q - s|, and with q = c + u that is
 // |c - y|^2 - |c - s|^2 <= 2 u.(y - s) <= 2 delta |y - s| <= 2 delta max_vertex |v - s|.
 bool may_hold_foot(const RangeSearch& search, int32_t t, double d) {
   if (search.reach < 0.0) return true;
   const DistanceQuery::Impl& impl = *search.impl;
-  double far2 = 0.0;
-  for (int i = 0; i < 3; ++i) far2 = std::max(far2, squared_norm(impl.corner(t, i) - search.witness));
+  double far = 0.0;
+  for (int i = 0; i < 3; ++i) far = std::max(far, distance(impl.corner(t, i), search.witness));
   const double near = std::max(0.0, d - impl.cull_margin);
-  return near * near - search.witness_d2 <= 2.0 * search.reach * (std::sqrt(far2) + impl.cull_margin);
+  return near * near - search.witness_d2 <= 2.0 * search.reach * (far + impl.cull_margin);
 }
 
 bool range_callback(RTCPointQueryFunctionArguments* args) {
@@ -204,12 +195,8 @@ bool range_callback(RTCPointQueryFunctionArguments* args) {
   if (search->overflow) return false;
   const auto t = static_cast<int32_t>(args->primID);
   const DistanceQuery::Impl& impl = *search->impl;
-  // A lower bound of d(c, T) first (the bounding sphere's, the plane's), which rejects most
-  // of the ball without the exact distance.
-  const CandidateSet::Bounds& b = impl.bounds(t);
-  const double lower = std::max(distance(search->c, b.centre) - b.radius, std::abs(dot(b.normal, search->c) - b.offset));
-  if (!may_hold_foot(*search, t, lower)) return false;
-  const TrianglePoint tp = impl.closest_on(t, search->c);
+  const TrianglePoint tp =
+      impl.closest_on(t, search->c);
   const double d2 = squared_norm(tp.point - search->c);
   if (d2 > search->radius2) return false;  // radius2 includes the rounding margin
   const double d = std::sqrt(d2);
@@ -367,8 +354,6 @@ DistanceQuery::DistanceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<
     const double e1 = norm(m.corner(ti, 1) - m.corner(ti, 0)), e2 = norm(m.corner(ti, 2) - m.corner(ti, 0));
     m.plane_normal[t] = len > 1e-6 * e1 * e2 ? m.face_normal[t] : Vec3{};
   }
-  m.triangle_bounds.resize(m.mesh.triangles.size());
-  for (size_t t = 0; t < m.mesh.triangles.size(); ++t) m.triangle_bounds[t] = m.make_bounds(static_cast<int32_t>(t));
   // Neighbours across edges (the mesh is closed and manifold: exactly one per edge) and
   // angle-weighted vertex pseudo-normals.
   m.neighbor.assign(3 * m.mesh.triangles.size(), -1);
@@ -460,7 +445,7 @@ namespace {
 // Per-thread query counters: relaxed atomics written only by their thread (plain moves on
 // x86, no lock), registered so that query_counts() can sum them; a thread that ends folds
 // its counts into `retired`.
-enum Counter { kClosestBvh, kClosestList, kEmptinessBvh, kEmptinessList, kCandidateLists, kCandidateSublists, kCounters };
+enum Counter { kClosestBvh, kClosestList, kEmptinessBvh, kEmptinessList, kCandidateLists, kCounters };
 
 struct CounterRegistry;
 CounterRegistry& registry();
@@ -543,8 +528,7 @@ QueryCounts query_counts() {
   for (const ThreadCounters* t : r.live) {
     for (size_t c = 0; c < sum.size(); ++c) sum[c] += t->value[c].load(std::memory_order_relaxed);
   }
-  return {sum[kClosestBvh], sum[kClosestList], sum[kEmptinessBvh], sum[kEmptinessList], sum[kCandidateLists],
-          sum[kCandidateSublists]};
+  return {sum[kClosestBvh], sum[kClosestList], sum[kEmptinessBvh], sum[kEmptinessList], sum[kCandidateLists]};
 }
 
 namespace {
@@ -632,36 +616,6 @@ bool DistanceQuery::candidates(const Vec3& c, const ClosestPoint& c_foot, double
   search.witness_d2 = (c_foot.distance + margin) * (c_foot.distance + margin);
   search.reach = reach + margin;
   return range_candidates(search, c_foot.distance + 2.0 * reach, out);
-}
-
-void DistanceQuery::candidates(const CandidateSet& from, const Vec3& c, double radius, CandidateSet& out) const {
-  count(kCandidateSublists);
-  const Impl& m = *impl_;
-  out.center = c;
-  out.triangles.clear();
-  out.distances.clear();
-  out.bounds.clear();
-  const double padded = radius + m.cull_margin;
-  const double offset = distance(c, from.center) + m.cull_margin;
-  std::vector<std::pair<double, size_t>>& found = m.scratch();
-  found.clear();
-  for (size_t k = 0; k < from.size(); ++k) {
-    if (from.distances[k] - offset > padded) break;
-    if (Impl::beyond(from.bounds[k], c, padded)) continue;
-    const TrianglePoint tp = m.closest_on(from.triangles[k], c);
-    const double d2 = squared_norm(tp.point - c);
-    if (d2 > padded * padded) continue;
-    found.emplace_back(std::sqrt(d2), k);
-  }
-  // Ties in distance keep ascending triangle index, as candidates() does.
-  std::sort(found.begin(), found.end(), [&](const auto& a, const auto& b) {
-    return a.first != b.first ? a.first < b.first : from.triangles[a.second] < from.triangles[b.second];
-  });
-  for (const auto& [d, k] : found) {
-    out.distances.push_back(d);
-    out.triangles.push_back(from.triangles[k]);
-    out.bounds.push_back(from.bounds[k]);
-  }
 }
 
 bool DistanceQuery::closer_than(const Vec3& p, double radius, const CandidateSet* candidates) const {

@@ -278,8 +278,7 @@ TEST_F(PointsCli, ReportQueriesAreConsistentSums) {
     const nlohmann::json j = nlohmann::json::parse(in);
     ASSERT_TRUE(j.contains("queries")) << sampler;
     const nlohmann::json& qs = j["queries"];
-    const char* kinds[] = {"closest_bvh",    "closest_list",    "emptiness_bvh",
-                           "emptiness_list", "candidate_lists", "candidate_sublists"};
+    const char* kinds[] = {"closest_bvh", "closest_list", "emptiness_bvh", "emptiness_list", "candidate_lists"};
     for (const char* stage : {"detect", "retract", "fill"}) {
       ASSERT_TRUE(qs.contains(stage)) << sampler << ": queries." << stage;
       int64_t sum = 0;

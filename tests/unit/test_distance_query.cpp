@@ -168,33 +168,6 @@ TEST(DistanceQuery, WitnessCandidateSetsAreExactAndTighter) {
       }
     }
   }
-  // The list filter: exactly the members within the radius, nearest first, ties by index.
-  const TriangleMesh ellipsoid = make_ellipsoid(1.0, 0.75, 0.5, 3);
-  const DistanceQuery eq(ellipsoid);
-  CandidateSet from;
-  CandidateSet sub;
-  for (const Vec3& c : random_points(eq.bbox(), 50, 17)) {
-    const ClosestPoint cc = eq.closest_point(c);
-    ASSERT_TRUE(eq.candidates(c, cc, 0.1, 100000, from));
-    const Vec3 q = c + Vec3{0.03, -0.05, 0.02};
-    const double radius = eq.closest_point(q).distance + 0.02;
-    eq.candidates(from, q, radius, sub);
-    std::vector<std::pair<double, int32_t>> expected;
-    for (const int32_t t : from.triangles) {
-      const auto& tri = ellipsoid.triangles[static_cast<size_t>(t)];
-      const Vec3 foot = closest_point_on_triangle(q, ellipsoid.vertices[static_cast<size_t>(tri[0])],
-                                                  ellipsoid.vertices[static_cast<size_t>(tri[1])],
-                                                  ellipsoid.vertices[static_cast<size_t>(tri[2])])
-                            .point;
-      if (distance(foot, q) <= radius) expected.emplace_back(distance(foot, q), t);
-    }
-    std::sort(expected.begin(), expected.end());
-    ASSERT_EQ(sub.size(), expected.size());
-    for (size_t k = 0; k < expected.size(); ++k) {
-      EXPECT_EQ(sub.triangles[k], expected[k].second);
-      EXPECT_EQ(sub.distances[k], expected[k].first);
-    }
-  }
   // Next to a face of a finely meshed box: the witness set is a small fraction of the plain one.
   const TriangleMesh box = make_box({1.0, 1.0, 1.0}, 40);
   const DistanceQuery query(box);
@@ -210,8 +183,8 @@ TEST(DistanceQuery, WitnessCandidateSetsAreExactAndTighter) {
 }
 
 // query_counts() fields as an array, in declaration order, for field-by-field comparisons.
-std::array<int64_t, 6> fields(const QueryCounts& q) {
-  return {q.closest_bvh, q.closest_list, q.emptiness_bvh, q.emptiness_list, q.candidate_lists, q.candidate_sublists};
+std::array<int64_t, 5> fields(const QueryCounts& q) {
+  return {q.closest_bvh, q.closest_list, q.emptiness_bvh, q.emptiness_list, q.candidate_lists};
 }
 
 // The counters are process-wide: these tests assume nothing else in the process queries
@@ -220,7 +193,7 @@ std::array<int64_t, 6> fields(const QueryCounts& q) {
 //
 // Proves each query entry point is counted exactly once, in its own field and in no other:
 // closest_point over the BVH with and without a hint, over a CandidateSet, closer_than over
-// the BVH and over a set, candidates() (with and without the witness) and its list filter.
+// the BVH and over a set, and candidates().
 TEST(QueryCounts, EachQueryKindCountsOnceInItsOwnField) {
   const TriangleMesh mesh = make_box({1.0, 0.7, 0.4}, 4);
   const DistanceQuery query(mesh);
@@ -228,9 +201,7 @@ TEST(QueryCounts, EachQueryKindCountsOnceInItsOwnField) {
   const ClosestPoint cp = query.closest_point(p);  // warm this thread's counter
   CandidateSet set;
   ASSERT_TRUE(query.candidates(p, cp.distance + 0.1, 100000, set));
-  CandidateSet sub;
-  // Field index: 0 closest_bvh, 1 closest_list, 2 emptiness_bvh, 3 emptiness_list, 4 candidate_lists,
-  // 5 candidate_sublists.
+  // Field index: 0 closest_bvh, 1 closest_list, 2 emptiness_bvh, 3 emptiness_list, 4 candidate_lists.
   struct Kind {
     const char* name;
     size_t field;
@@ -245,14 +216,12 @@ TEST(QueryCounts, EachQueryKindCountsOnceInItsOwnField) {
       {"closer_than(p, r, &set)", 3, [&] { query.closer_than(p, 2.0 * cp.distance, &set); }},
       {"candidates(c, r)", 4, [&] { query.candidates(p, cp.distance + 0.1, 100000, set); }},
       {"candidates(c, r) (overflow)", 4, [&] { query.candidates(p, 10.0, 3, set); }},
-      {"candidates(c, B(c), reach)", 4, [&] { query.candidates(p, cp, 0.05, 100000, sub); }},
-      {"candidates(set, c, r)", 5, [&] { query.candidates(set, p, cp.distance, sub); }},
   };
   for (const Kind& kind : kinds) {
     const QueryCounts before = query_counts();
     kind.call();
     const QueryCounts after = query_counts();
-    const std::array<int64_t, 6> d = fields(after - before);
+    const std::array<int64_t, 5> d = fields(after - before);
     for (size_t f = 0; f < d.size(); ++f) {
       EXPECT_EQ(d[f], f == kind.field ? 1 : 0) << kind.name << ", field " << f;
     }
@@ -261,7 +230,7 @@ TEST(QueryCounts, EachQueryKindCountsOnceInItsOwnField) {
   // The hint form with an invalid hint falls back to the plain BVH query: still one count.
   const QueryCounts before = query_counts();
   query.closest_point(p, -1);
-  EXPECT_EQ(fields(query_counts() - before), (std::array<int64_t, 6>{1, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(fields(query_counts() - before), (std::array<int64_t, 5>{1, 0, 0, 0, 0}));
 }
 
 // Proves the per-thread counters lose nothing under concurrency: N BVH queries from a

@@ -112,10 +112,6 @@ class DistanceQuery {
   bool candidates(const Vec3& c, const ClosestPoint& c_foot, double reach, size_t max_count,
                   CandidateSet& out) const;
 
-  // The members of `from` whose distance to c is at most `radius`, nearest first: a list
-  // scan, no BVH. Holds every triangle within `radius` of c that `from` holds.
-  void candidates(const CandidateSet& from, const Vec3& c, double radius, CandidateSet& out) const;
-
   // Ray parity, majority of three fixed directions. Exact up to float ray casting.
   bool inside_by_parity(const Vec3& p) const;
 
@@ -133,15 +129,11 @@ struct QueryCounts {
   int64_t closest_list = 0;      // closest_point() over a candidate list
   int64_t emptiness_bvh = 0;     // closer_than() over the BVH
   int64_t emptiness_list = 0;    // closer_than() over a candidate list
-  int64_t candidate_lists = 0;   // candidates(c, ...): BVH range queries
-  int64_t candidate_sublists = 0;  // candidates(from, c, radius): list filters
-  int64_t total() const {
-    return closest_bvh + closest_list + emptiness_bvh + emptiness_list + candidate_lists + candidate_sublists;
-  }
+  int64_t candidate_lists = 0;   // candidates(): BVH range queries
+  int64_t total() const { return closest_bvh + closest_list + emptiness_bvh + emptiness_list + candidate_lists; }
   QueryCounts operator-(const QueryCounts& o) const {
-    return {closest_bvh - o.closest_bvh,         closest_list - o.closest_list,
-            emptiness_bvh - o.emptiness_bvh,     emptiness_list - o.emptiness_list,
-            candidate_lists - o.candidate_lists, candidate_sublists - o.candidate_sublists};
+    return {closest_bvh - o.closest_bvh, closest_list - o.closest_list, emptiness_bvh - o.emptiness_bvh,
+            emptiness_list - o.emptiness_list, candidate_lists - o.candidate_lists};
   }
 };
 QueryCounts query_counts();
