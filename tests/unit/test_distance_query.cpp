@@ -193,7 +193,7 @@ std::array<int64_t, 5> fields(const QueryCounts& q) {
 //
 // Proves each query entry point is counted exactly once, in its own field and in no other:
 // closest_point over the BVH with and without a hint, over a CandidateSet, closer_than over
-// the BVH and over a set, and candidates().
+// the BVH and over a set, and candidates() with and without the witness.
 TEST(QueryCounts, EachQueryKindCountsOnceInItsOwnField) {
   const TriangleMesh mesh = make_box({1.0, 0.7, 0.4}, 4);
   const DistanceQuery query(mesh);
@@ -201,6 +201,7 @@ TEST(QueryCounts, EachQueryKindCountsOnceInItsOwnField) {
   const ClosestPoint cp = query.closest_point(p);  // warm this thread's counter
   CandidateSet set;
   ASSERT_TRUE(query.candidates(p, cp.distance + 0.1, 100000, set));
+  CandidateSet witnessed;
   // Field index: 0 closest_bvh, 1 closest_list, 2 emptiness_bvh, 3 emptiness_list, 4 candidate_lists.
   struct Kind {
     const char* name;
@@ -216,6 +217,7 @@ TEST(QueryCounts, EachQueryKindCountsOnceInItsOwnField) {
       {"closer_than(p, r, &set)", 3, [&] { query.closer_than(p, 2.0 * cp.distance, &set); }},
       {"candidates(c, r)", 4, [&] { query.candidates(p, cp.distance + 0.1, 100000, set); }},
       {"candidates(c, r) (overflow)", 4, [&] { query.candidates(p, 10.0, 3, set); }},
+      {"candidates(c, B(c), reach)", 4, [&] { query.candidates(p, cp, 0.05, 100000, witnessed); }},
   };
   for (const Kind& kind : kinds) {
     const QueryCounts before = query_counts();
