@@ -41,9 +41,12 @@ namespace medial::detail {
 namespace {
 
 constexpr size_t kBatch = 1 << 15;
-// The block's list covers a ball of 3 rho (radius D(c_B) + 6 rho), thicker than the sphere
-// sampler's per-voxel lists: a larger cap before the BVH takes over.
-constexpr size_t kMaxBlockCandidates = 4 * kMaxCandidates;
+// The block's list covers a ball of 3 rho, thicker than the sphere sampler's per-voxel
+// lists: a larger cap before the BVH takes over. A scan of the list streams through its
+// bounds (a few ns an entry) where a BVH query near the medial surface of a dense mesh
+// costs about 7 us, so lists of thousands still win: at 256 a cap of 768 left venus 127 k
+// overflowing blocks of 252 k and 3,072 left 891 (39 -> 29-33 s), the pear 3.5 -> 2.8 s.
+constexpr size_t kMaxBlockCandidates = 16 * kMaxCandidates;
 // Neighbour-guided passes after the lattice rays (fill_holes); each grows the sampled
 // sheets by up to one voxel.
 constexpr int kFillPasses = 2;
