@@ -518,7 +518,6 @@ bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
   return true;
 }
 
-
 }  // namespace
 
 QueryCounts query_counts() {

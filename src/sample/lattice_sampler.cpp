@@ -530,63 +530,70 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
   DetectResult& detect = result.detect;
   const VoxelGrid& grid = detect.grid;
   const size_t blocks = detect.blocks.size();
-  DetectLevelStats stats;
-  stats.level = grid.finest_level;
-  DetectLevelStats& block_stats = detect.levels.back();  // the block level
-  std::vector<Flagged> flagged;
+  // Per thread: the finest level's counts (integer sums, the same in any order), the
+  // blocks pruned here, and the flagged voxels, sorted into voxel order below. Nothing is
+  // folded serially per block.
+  struct Totals {
+    DetectLevelStats stats;
+    int64_t interior = 0;
+    int64_t blocks_pruned = 0;
+    std::vector<Flagged> flagged;
+  };
+  tbb::enumerable_thread_specific<Totals> totals;
   tbb::enumerable_thread_specific<std::vector<Hit>> local_hits;
-  std::vector<BlockOutcome> outcome(std::min(blocks, kBatch));
-  for (size_t begin = 0; begin < blocks; begin += kBatch) {
+  for (size_t begin = 0; begin < blocks; begin += kBatch) {  // batches only for the progress line
     const size_t end = std::min(blocks, begin + kBatch);
     tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 4), [&](const tbb::blocked_range<size_t>& r) {
       BlockSampler sampler(query, grid, options, tolerances);
       SampleCounts& local = counts.local();
+      Totals& t = totals.local();
       std::vector<Hit>& hits = local_hits.local();
       for (size_t n = r.begin(); n != r.end(); ++n) {
-        outcome[n - begin] =
+        const BlockOutcome o =
             sampler.examine(detect.blocks[n], detect.block_feet[n], detect.block_search[n] != 0, local, hits);
-      }
-    });
-    // Fold in block order: integer sums here, the flagged voxels copied in parallel to
-    // their prefix-sum offsets and sorted below.
-    std::vector<size_t> offset(end - begin + 1, flagged.size());
-    for (size_t n = begin; n < end; ++n) {
-      const BlockOutcome& o = outcome[n - begin];
-      if (o.block_pruned) {
-        ++block_stats.pruned;
-        --block_stats.flagged;
-      }
-      stats.examined += o.stats.examined;
-      stats.outside += o.stats.outside;
-      stats.crossing += o.stats.crossing;
-      stats.flagged += o.stats.flagged;
-      stats.pruned += o.stats.pruned;
-      stats.count_only += o.stats.count_only;
-      detect.interior_voxels += o.interior;
-      offset[n - begin + 1] = offset[n - begin] + o.flagged.size();
-    }
-    flagged.resize(offset.back());
-    tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 256), [&](const tbb::blocked_range<size_t>& r) {
-      for (size_t n = r.begin(); n != r.end(); ++n) {
-        const std::vector<Flagged>& f = outcome[n - begin].flagged;
-        std::copy(f.begin(), f.end(), flagged.begin() + static_cast<std::ptrdiff_t>(offset[n - begin]));
+        t.blocks_pruned += o.block_pruned ? 1 : 0;
+        t.stats.examined += o.stats.examined;
+        t.stats.outside += o.stats.outside;
+        t.stats.crossing += o.stats.crossing;
+        t.stats.flagged += o.stats.flagged;
+        t.stats.pruned += o.stats.pruned;
+        t.stats.count_only += o.stats.count_only;
+        t.interior += o.interior;
+        t.flagged.insert(t.flagged.end(), o.flagged.begin(), o.flagged.end());
       }
     });
     if (progress) progress("sample blocks", static_cast<int64_t>(end), static_cast<int64_t>(blocks));
   }
+  DetectLevelStats stats;
+  stats.level = grid.finest_level;
+  DetectLevelStats& block_stats = detect.levels.back();  // the block level
+  // Voxel order through 16-byte keys (coordinates below 2^21 pack in lexicographic order;
+  // every voxel is flagged by one block at most), then the arrays gathered in parallel.
+  std::vector<const Flagged*> sources;
+  for (const Totals& t : totals) {
+    block_stats.pruned += t.blocks_pruned;
+    block_stats.flagged -= t.blocks_pruned;
+    stats.examined += t.stats.examined;
+    stats.outside += t.stats.outside;
+    stats.crossing += t.stats.crossing;
+    stats.flagged += t.stats.flagged;
+    stats.pruned += t.stats.pruned;
+    stats.count_only += t.stats.count_only;
+    detect.interior_voxels += t.interior;
+    for (const Flagged& f : t.flagged) sources.push_back(&f);
+  }
   detect.levels.push_back(stats);
-  // Voxel order through 16-byte keys (coordinates below 2^21 pack in lexicographic order),
-  // then the arrays gathered in parallel.
-  std::vector<std::pair<uint64_t, uint32_t>> order(flagged.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, flagged.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+  const size_t n_flagged = sources.size();
+  std::vector<std::pair<uint64_t, const Flagged*>> order(n_flagged);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n_flagged, 4096), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t k = r.begin(); k != r.end(); ++k) {
-      const VoxelIndex& v = flagged[k].voxel;
+      const VoxelIndex& v = sources[k]->voxel;
       order[k] = {(uint64_t(uint32_t(v[0])) << 42) | (uint64_t(uint32_t(v[1])) << 21) | uint64_t(uint32_t(v[2])),
-                  static_cast<uint32_t>(k)};
+                  sources[k]};
     }
   });
-  tbb::parallel_sort(order.begin(), order.end());
-  const size_t n_flagged = flagged.size();
+  std::vector<const Flagged*>().swap(sources);
+  tbb::parallel_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   detect.finest.resize(n_flagged);
   detect.crossing.resize(n_flagged);
   detect.corner_test.resize(n_flagged);
@@ -594,7 +601,7 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
   std::vector<uint8_t> sampled_flag(n_flagged);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n_flagged, 4096), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t k = r.begin(); k != r.end(); ++k) {
-      const Flagged& f = flagged[order[k].second];
+      const Flagged& f = *order[k].second;
       detect.finest[k] = f.voxel;
       detect.crossing[k] = f.crossing ? 1 : 0;
       detect.corner_test[k] = f.corner_test ? 1 : 0;
@@ -602,8 +609,8 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
       sampled_flag[k] = f.sampled ? 1 : 0;
     }
   });
-  std::vector<Flagged>().swap(flagged);
-  std::vector<std::pair<uint64_t, uint32_t>>().swap(order);
+  std::vector<std::pair<uint64_t, const Flagged*>>().swap(order);
+  totals.clear();
 
   std::vector<Hit> hits;
   for (std::vector<Hit>& h : local_hits) hits.insert(hits.end(), h.begin(), h.end());
