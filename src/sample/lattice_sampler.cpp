@@ -426,6 +426,16 @@ class HoleFiller {
   int32_t hint_ = -1;
 };
 
+// a += b for the counts a block gives its finest level.
+void add_finest(DetectLevelStats& a, const DetectLevelStats& b) {
+  a.examined += b.examined;
+  a.outside += b.outside;
+  a.crossing += b.crossing;
+  a.flagged += b.flagged;
+  a.pruned += b.pruned;
+  a.count_only += b.count_only;
+}
+
 // Unit medial normal (U^a - U^b) / |U^a - U^b|, or zero where the spokes nearly agree.
 Vec3 spoke_normal(const Vec3& ua, const Vec3& ub) {
   const Vec3 d = ua / norm(ua) - ub / norm(ub);
@@ -552,12 +562,7 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
         const BlockOutcome o =
             sampler.examine(detect.blocks[n], detect.block_feet[n], detect.block_search[n] != 0, local, hits);
         t.blocks_pruned += o.block_pruned ? 1 : 0;
-        t.stats.examined += o.stats.examined;
-        t.stats.outside += o.stats.outside;
-        t.stats.crossing += o.stats.crossing;
-        t.stats.flagged += o.stats.flagged;
-        t.stats.pruned += o.stats.pruned;
-        t.stats.count_only += o.stats.count_only;
+        add_finest(t.stats, o.stats);
         t.interior += o.interior;
         t.flagged.insert(t.flagged.end(), o.flagged.begin(), o.flagged.end());
       }
@@ -573,12 +578,7 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
   for (const Totals& t : totals) {
     block_stats.pruned += t.blocks_pruned;
     block_stats.flagged -= t.blocks_pruned;
-    stats.examined += t.stats.examined;
-    stats.outside += t.stats.outside;
-    stats.crossing += t.stats.crossing;
-    stats.flagged += t.stats.flagged;
-    stats.pruned += t.stats.pruned;
-    stats.count_only += t.stats.count_only;
+    add_finest(stats, t.stats);
     detect.interior_voxels += t.interior;
     for (const Flagged& f : t.flagged) sources.push_back(&f);
   }
