@@ -612,19 +612,24 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
   std::vector<std::pair<uint64_t, const Flagged*>>().swap(order);
   totals.clear();
 
-  std::vector<Hit> hits;
-  for (std::vector<Hit>& h : local_hits) hits.insert(hits.end(), h.begin(), h.end());
   // Sorted by voxel, preference and origin: the same whatever the threads did. A lattice
-  // point on a face shared by two blocks is shot by both, with identical results.
-  tbb::parallel_sort(hits.begin(), hits.end());
+  // point on a face shared by two blocks is shot by both, with identical results. Pointers
+  // are sorted, not the 120-byte hits: no serial copy of every hit.
+  std::vector<const Hit*> hits;
+  for (const std::vector<Hit>& h : local_hits) {
+    for (const Hit& hit : h) hits.push_back(&hit);
+  }
+  tbb::parallel_sort(hits.begin(), hits.end(), [](const Hit* a, const Hit* b) { return *a < *b; });
   MedialPoints& pts = result.points;
   for (size_t e = 0; e < hits.size(); ++e) {
-    if (e > 0 && hits[e].voxel == hits[e - 1].voxel) {
-      if (hits[e].origin != hits[e - 1].origin) ++result.rejected.not_kept;
+    if (e > 0 && hits[e]->voxel == hits[e - 1]->voxel) {
+      if (hits[e]->origin != hits[e - 1]->origin) ++result.rejected.not_kept;
       continue;
     }
-    append(pts, hits[e].cand, hits[e].voxel);
+    append(pts, hits[e]->cand, hits[e]->voxel);
   }
+  std::vector<const Hit*>().swap(hits);
+  local_hits.clear();
   const auto t_fill = std::chrono::steady_clock::now();
   const QueryCounts q_fill = query_counts();
   std::vector<VoxelIndex> sampled;
