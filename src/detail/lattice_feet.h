@@ -26,6 +26,12 @@ inline bool gradients_spread(const Vec3* g, int n, double max_cos) {
   return false;
 }
 
+// A lattice point's (or voxel's) index packed in 64 bits, 21 bits a coordinate, in the
+// lexicographic order of VoxelIndex (coordinates stay below 2^21).
+inline uint64_t voxel_key(int64_t i, int64_t j, int64_t k) {
+  return (static_cast<uint64_t>(i) << 42) | (static_cast<uint64_t>(j) << 21) | static_cast<uint64_t>(k);
+}
+
 class LatticeFeet {
  public:
   // The corners of voxels[n] (at `level`) for every n with use[n] != 0 (`use` may be longer).
@@ -52,10 +58,7 @@ class LatticeFeet {
 
   // Corner `corner` (bits i, j, k) of voxel v.
   static uint64_t corner_key(const VoxelIndex& v, int corner) {
-    const auto i = static_cast<uint64_t>(v[0] + (corner >> 2));
-    const auto j = static_cast<uint64_t>(v[1] + ((corner >> 1) & 1));
-    const auto k = static_cast<uint64_t>(v[2] + (corner & 1));
-    return (i << 42) | (j << 21) | k;
+    return voxel_key(v[0] + (corner >> 2), v[1] + ((corner >> 1) & 1), v[2] + (corner & 1));
   }
 
   Vec3 position(uint64_t key) const {

@@ -71,7 +71,6 @@ struct Flagged {
   bool crossing = false;
   bool corner_test = false;
   bool sampled = false;  // not rejected by the corner spread test
-  bool operator<(const Flagged& o) const { return voxel < o.voxel; }
 };
 
 struct BlockOutcome {
@@ -572,8 +571,8 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
   DetectLevelStats stats;
   stats.level = grid.finest_level;
   DetectLevelStats& block_stats = detect.levels.back();  // the block level
-  // Voxel order through 16-byte keys (coordinates below 2^21 pack in lexicographic order;
-  // every voxel is flagged by one block at most), then the arrays gathered in parallel.
+  // Voxel order through 16-byte keys (voxel_key; every voxel is flagged by one block at
+  // most), then the arrays gathered in parallel.
   std::vector<const Flagged*> sources;
   for (const Totals& t : totals) {
     block_stats.pruned += t.blocks_pruned;
@@ -588,8 +587,7 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n_flagged, 4096), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t k = r.begin(); k != r.end(); ++k) {
       const VoxelIndex& v = sources[k]->voxel;
-      order[k] = {(uint64_t(uint32_t(v[0])) << 42) | (uint64_t(uint32_t(v[1])) << 21) | uint64_t(uint32_t(v[2])),
-                  sources[k]};
+      order[k] = {voxel_key(v[0], v[1], v[2]), sources[k]};
     }
   });
   std::vector<const Flagged*>().swap(sources);
