@@ -36,6 +36,7 @@ add_library(medial
   src/mesh/read_mesh.cpp
   src/mesh/validate_mesh.cpp
   src/distance/distance_query.cpp
+  src/distance/triangle_lanes.cpp
   src/detect/voxel_grid.cpp
   src/detect/sphere_directions.cpp
   src/detect/detect_medial_voxels.cpp

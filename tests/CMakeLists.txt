@@ -11,7 +11,8 @@ file(GLOB MEDIAL_TEST_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 
 add_executable(medial_tests ${MEDIAL_TEST_SUPPORT} ${MEDIAL_TEST_SOURCES})
-target_include_directories(medial_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# src/ too: unit tests of internal kernels (src/distance/triangle_lanes.h).
+target_include_directories(medial_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(medial_tests PRIVATE medial::medial TBB::tbb GTest::gtest GTest::gtest_main
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(medial_tests PRIVATE

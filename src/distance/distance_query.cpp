@@ -25,6 +25,7 @@
 #include <unordered_map>
 
 #include "medial/errors.h"
+#include "triangle_lanes.h"
 
 namespace medial {
 
@@ -100,23 +101,6 @@ struct DistanceQuery::Impl {
     return std::abs(dot(plane_normal[static_cast<size_t>(t)], p - corner(t, 0))) > bound + cull_margin;
   }
 
-  // Whether triangle t, with list bounds b, certainly cannot come closer to p than
-  // `bound` (the same plane test as beyond(), then the bounding sphere's).
-  static bool beyond(const CandidateSet::Bounds& b, const Vec3& p, double bound) {
-    const Vec3 d = p - b.centre;
-    const double reach = bound + b.radius;
-    return squared_norm(d) > reach * reach || std::abs(dot(b.normal, p) - b.offset) > bound;
-  }
-
-  CandidateSet::Bounds bounds(int32_t t) const {
-    CandidateSet::Bounds b;
-    b.normal = plane_normal[static_cast<size_t>(t)];
-    b.offset = dot(b.normal, corner(t, 0));
-    b.centre = (corner(t, 0) + corner(t, 1) + corner(t, 2)) / 3.0;
-    for (int i = 0; i < 3; ++i) b.radius = std::max(b.radius, distance(corner(t, i), b.centre));
-    return b;
-  }
-
   // Exact closest point of triangle t to p.
   TrianglePoint closest_on(int32_t t, const Vec3& p) const {
     return closest_point_on_triangle(p, corner(t, 0), corner(t, 1), corner(t, 2));
@@ -165,6 +149,11 @@ bool closest_callback(RTCPointQueryFunctionArguments* args) {
   return true;
 }
 
+// The range callback tests the triangles Embree reports in batches of kPending: exact
+// distances four at a time (triangle_lanes.h) cost a sixth of one-by-one tests.
+constexpr size_t kPendingGroups = 16;
+constexpr size_t kPending = kPendingGroups * detail::kLanes;
+
 struct RangeSearch {
   const DistanceQuery::Impl* impl;
   Vec3 c;
@@ -176,6 +165,11 @@ struct RangeSearch {
   Vec3 witness;            // s = B(c)
   double witness_d2 = 0;   // (D(c) + margin)^2
   double reach = -1.0;     // delta + margin
+  // Triangles reported and not yet tested, and the lanes they are tested in.
+  std::array<int32_t, kPending> pending{};
+  size_t pending_count = 0;
+  std::array<double, kPendingGroups * detail::kGroupDoubles> lanes{};
+  std::array<double, kPending> d2{};
 };
 
 // Whether triangle t, at distance d from c, may hold B(q) for some |q - c| <= delta, by
@@ -190,24 +184,42 @@ bool may_hold_foot(const RangeSearch& search, int32_t t, double d) {
   return near * near - search.witness_d2 <= 2.0 * search.reach * (far + impl.cull_margin);
 }
 
+// Tests the pending triangles (the radius, then the witness) and keeps those that pass;
+// sets `overflow` once more than max_count have.
+void test_pending(RangeSearch& search) {
+  const size_t n = search.pending_count;
+  search.pending_count = 0;
+  if (n == 0 || search.overflow) return;
+  const DistanceQuery::Impl& impl = *search.impl;
+  const size_t groups = (n + detail::kLanes - 1) / detail::kLanes;
+  for (size_t k = 0; k < groups * detail::kLanes; ++k) {
+    const int32_t t = search.pending[std::min(k, n - 1)];  // padded with the last one
+    detail::set_lane_corners(search.lanes.data() + (k / detail::kLanes) * detail::kGroupDoubles, k % detail::kLanes,
+                             impl.corner(t, 0), impl.corner(t, 1), impl.corner(t, 2));
+  }
+  detail::lane_kernels().squared_distances(search.c, search.lanes.data(), groups, search.d2.data());
+  for (size_t k = 0; k < n; ++k) {
+    if (search.d2[k] > search.radius2) continue;  // radius2 includes the rounding margin
+    const int32_t t = search.pending[k];
+    const double d = std::sqrt(search.d2[k]);
+    if (!may_hold_foot(search, t, d)) continue;
+    search.out->emplace_back(d, t);
+    if (search.out->size() > search.max_count) {
+      search.overflow = true;
+      return;
+    }
+  }
+}
+
 bool range_callback(RTCPointQueryFunctionArguments* args) {
   auto* search = static_cast<RangeSearch*>(args->userPtr);
   if (search->overflow) return false;
-  const auto t = static_cast<int32_t>(args->primID);
-  const DistanceQuery::Impl& impl = *search->impl;
-  const TrianglePoint tp =
-      impl.closest_on(t, search->c);
-  const double d2 = squared_norm(tp.point - search->c);
-  if (d2 > search->radius2) return false;  // radius2 includes the rounding margin
-  const double d = std::sqrt(d2);
-  if (!may_hold_foot(*search, t, d)) return false;
-  search->out->emplace_back(d, t);
-  if (search->out->size() > search->max_count) {
-    search->overflow = true;
-    args->query->radius = 0.0f;  // ends the traversal
-    return true;
-  }
-  return false;
+  search->pending[search->pending_count++] = static_cast<int32_t>(args->primID);
+  if (search->pending_count < kPending) return false;
+  test_pending(*search);
+  if (!search->overflow) return false;
+  args->query->radius = 0.0f;  // ends the traversal
+  return true;
 }
 
 struct EmptinessSearch {
@@ -493,7 +505,7 @@ bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
   out.center = c;
   out.triangles.clear();
   out.distances.clear();
-  out.bounds.clear();
+  out.lanes.clear();
   std::vector<std::pair<double, int32_t>> found;
   // Padded so that points a few ulps outside the ball still find their triangle.
   const double padded = radius + m.cull_margin;
@@ -503,18 +515,21 @@ bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
   search.max_count = 2 * max_count + 8;
   search.out = &found;
   point_query(m.scene, c, radius + m.cull_margin, range_callback, &search);
+  test_pending(search);
   if (search.overflow) return false;
   std::sort(found.begin(), found.end());
   found.erase(std::unique(found.begin(), found.end()), found.end());
   if (found.size() > max_count) return false;
   out.triangles.reserve(found.size());
   out.distances.reserve(found.size());
-  out.bounds.reserve(found.size());
+  out.lanes.reserve((found.size() + detail::kLanes - 1) / detail::kLanes * detail::kGroupDoubles);
   for (const auto& [d, t] : found) {
+    detail::append_lane(out.lanes, out.triangles.size(), m.corner(t, 0), m.corner(t, 1), m.corner(t, 2),
+                        m.plane_normal[static_cast<size_t>(t)]);
     out.distances.push_back(d);
     out.triangles.push_back(t);
-    out.bounds.push_back(m.bounds(t));
   }
+  detail::pad_lanes(out.lanes, out.triangles.size());
   return true;
 }
 
@@ -568,26 +583,14 @@ ClosestPoint DistanceQuery::closest_point(const Vec3& p, const CandidateSet& can
   // rounding), no later candidate can be closer or tie.
   const double offset = distance(p, candidates.center) + m.cull_margin;
   double best_d2 = std::numeric_limits<double>::infinity();
-  double best_d = std::numeric_limits<double>::infinity();
   int32_t best_t = -1;
-  TrianglePoint best{};
-  for (size_t k = 0; k < candidates.triangles.size(); ++k) {
-    if (candidates.distances[k] - offset > best_d) break;
-    if (Impl::beyond(candidates.bounds[k], p, best_d + m.cull_margin)) continue;
-    const int32_t t = candidates.triangles[k];
-    const TrianglePoint tp = m.closest_on(t, p);
-    const double d2 = squared_norm(tp.point - p);
-    if (improves(d2, t, best_d2, best_t)) {
-      best_d2 = d2;
-      best_d = std::sqrt(d2);
-      best_t = t;
-      best = tp;
-    }
-  }
+  detail::lane_kernels().closest(p, candidates, offset, m.cull_margin, best_d2, best_t);
   ClosestPoint cp;
   if (best_t < 0) return cp;
+  // The lanes' squared distance is the scalar function's, bit for bit.
+  const TrianglePoint best = m.closest_on(best_t, p);
   cp.point = best.point;
-  cp.distance = best_d;
+  cp.distance = std::sqrt(best_d2);
   cp.triangle = best_t;
   m.finish(p, best, cp);
   return cp;
@@ -624,14 +627,7 @@ bool DistanceQuery::closer_than(const Vec3& p, double radius, const CandidateSet
   count(candidates ? kEmptinessList : kEmptinessBvh);
   if (candidates) {
     const double offset = distance(p, candidates->center) + m.cull_margin;
-    for (size_t k = 0; k < candidates->triangles.size(); ++k) {
-      if (candidates->distances[k] - offset > radius) break;
-      if (Impl::beyond(candidates->bounds[k], p, radius + m.cull_margin)) continue;
-      const int32_t t = candidates->triangles[k];
-      const TrianglePoint tp = m.closest_on(t, p);
-      if (squared_norm(tp.point - p) < radius2) return true;
-    }
-    return false;
+    return detail::lane_kernels().any_closer(p, *candidates, offset, m.cull_margin, radius, radius2);
   }
   EmptinessSearch search{&m, p, radius2, false};
   point_query(m.scene, p, radius + m.cull_margin, emptiness_callback, &search);

@@ -33,20 +33,15 @@ struct ClosestPoint {
 // Triangles that may hold the closest point of any point of a ball (spec 2.3), nearest
 // first, with their distances to the ball's centre. Filled by DistanceQuery::candidates().
 struct CandidateSet {
-  // Per candidate, the two lower bounds on d(p, triangle) that the scans test before the
-  // exact distance, stored beside each other so that a scan streams through memory instead
-  // of chasing the mesh's index and vertex arrays: |n.p - offset| (the plane, n = 0 where
-  // it is not accurate enough) and |p - centre| - radius (the bounding sphere).
-  struct Bounds {
-    Vec3 normal;
-    double offset = 0.0;
-    Vec3 centre;
-    double radius = 0.0;
-  };
   Vec3 center;
   std::vector<int32_t> triangles;  // ascending distance to `center` (ties: ascending index)
   std::vector<double> distances;   // d(center, triangle), model units
-  std::vector<Bounds> bounds;      // per triangle, as above
+  // Per triangle, its corners and two lower bounds on d(p, triangle) (its plane, its
+  // bounding sphere), in groups of 4 triangles stored row by row (the first row holds the
+  // a.x of all 4): the scans read them four at a time, streaming through memory instead of
+  // chasing the mesh's index and vertex arrays. The last group is padded with copies of the
+  // last triangle. Layout: src/distance/triangle_lanes.h.
+  std::vector<double> lanes;
   size_t size() const { return triangles.size(); }
 };
 

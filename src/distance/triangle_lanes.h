@@ -1,0 +1,64 @@
+// Internal: exact point-triangle distances, four triangles at a time, for the scans of
+// candidate lists (DistanceQuery::closest_point and closer_than over a CandidateSet).
+//
+// Each lane evaluates closest_point_on_triangle()'s arithmetic for every Voronoi region and
+// keeps the region that its tests, in its order, pick: the same operations on the same
+// doubles, so every lane's squared distance is bit-identical to the scalar function's, and
+// a scan's winner and verdict are too. Branch-free, it runs at about 5.5 ns a triangle with
+// AVX2 against 36 ns for the scalar function's mispredicted branches (measured on 2 M
+// (point, triangle) pairs recorded from a max_planck_head run; docs/performance.md).
+//
+// The kernels are compiled twice, portable and with AVX2 (not FMA: a fused multiply-add
+// rounds differently), and the CPU picks once.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "medial/distance/distance_query.h"
+#include "medial/vec3.h"
+
+namespace medial::detail {
+
+constexpr size_t kLanes = 4;
+// One group, row by row, each row one double per triangle: the corners a.x, a.y, a.z,
+// b.x, ..., c.z (rows 0-8); two lower bounds on d(p, triangle): the plane's unit normal
+// n (9-11, zero where it is not accurate enough) and offset n.a (12), |n.p - offset|; the
+// bounding sphere's centre (13-15) and radius (16), |p - centre| - radius.
+constexpr size_t kGroupRows = 17;
+constexpr size_t kGroupDoubles = kGroupRows * kLanes;
+
+// Appends entry `entry`, triangle (a, b, c) with plane normal n, to `lanes`, opening a
+// group when needed.
+void append_lane(std::vector<double>& lanes, size_t entry, const Vec3& a, const Vec3& b, const Vec3& c,
+                 const Vec3& n);
+// Writes triangle (a, b, c) into rows 0-8 of lane `lane` of the group at `group`.
+void set_lane_corners(double* group, size_t lane, const Vec3& a, const Vec3& b, const Vec3& c);
+// Fills the last group's unused lanes with copies of entry `count - 1` (a copy changes no
+// minimum and no verdict).
+void pad_lanes(std::vector<double>& lanes, size_t count);
+
+struct LaneKernels {
+  // Squared distances from p to the 4 * group_count triangles of `lanes`, into out.
+  void (*squared_distances)(const Vec3& p, const double* lanes, size_t group_count, double* out);
+  // The lexicographic (d^2, triangle) minimum over the set, starting from (best_d2,
+  // best_t), group by group in the set's order, stopping before a group whose first entry
+  // has distances[k] - offset > sqrt(best_d2): DistanceQuery::closest_point's scan. A
+  // group whose 4 bounds all exceed sqrt(best_d2) + margin is skipped.
+  void (*closest)(const Vec3& p, const CandidateSet& set, double offset, double margin, double& best_d2,
+                  int32_t& best_t);
+  // Whether some entry is strictly closer to p than radius (radius2 = radius^2), stopping
+  // before a group whose first entry has distances[k] - offset > radius, skipping groups
+  // whose bounds all exceed radius + margin: closer_than's scan.
+  bool (*any_closer)(const Vec3& p, const CandidateSet& set, double offset, double margin, double radius,
+                     double radius2);
+  const char* name;  // "avx2" or "portable"
+};
+
+// The kernels this CPU runs fastest.
+const LaneKernels& lane_kernels();
+// The portable ones, whatever the CPU (tests compare the two).
+const LaneKernels& portable_lane_kernels();
+
+}  // namespace medial::detail
