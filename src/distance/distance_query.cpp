@@ -80,6 +80,9 @@ struct DistanceQuery::Impl {
   std::vector<Vec3> plane_normal;     // face_normal where accurate enough for beyond(), else 0
   std::vector<int32_t> neighbor;      // 3 per triangle: the triangle across edge (i, i+1)
   std::vector<Vec3> vertex_normal;    // angle-weighted pseudo-normal per vertex (unit)
+  // Per triangle, its column of a group of lanes (corners, plane, bounding sphere): lists
+  // and batches copy it from one place instead of gathering corners through the indices.
+  std::vector<detail::TriangleRows> rows;
   double cull_margin = 0.0;           // model units added to every float radius
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
@@ -146,7 +149,7 @@ bool test_pending(ClosestSearch& search) {
   const DistanceQuery::Impl& impl = *search.impl;
   for (size_t k = 0; k < detail::kLanes; ++k) {
     const int32_t t = search.pending[std::min(k, n - 1)];  // padded with the last one
-    detail::set_lane_corners(search.lanes.data(), k, impl.corner(t, 0), impl.corner(t, 1), impl.corner(t, 2));
+    detail::set_lane_corners(search.lanes.data(), k, impl.rows[static_cast<size_t>(t)]);
   }
   double d2[detail::kLanes];
   detail::lane_kernels().squared_distances(search.p, search.lanes.data(), 1, d2);
@@ -201,8 +204,13 @@ struct RangeSearch {
 bool may_hold_foot(const RangeSearch& search, int32_t t, double d) {
   if (search.reach < 0.0) return true;
   const DistanceQuery::Impl& impl = *search.impl;
-  double far = 0.0;
-  for (int i = 0; i < 3; ++i) far = std::max(far, distance(impl.corner(t, i), search.witness));
+  // max_v |v - s|: sqrt is monotonic, so the root of the largest square is the largest root.
+  const detail::TriangleRows& rows = impl.rows[static_cast<size_t>(t)];
+  double far2 = 0.0;
+  for (size_t i = 0; i < 3; ++i) {
+    far2 = std::max(far2, squared_norm(Vec3{rows[3 * i], rows[3 * i + 1], rows[3 * i + 2]} - search.witness));
+  }
+  const double far = std::sqrt(far2);
   const double near = std::max(0.0, d - impl.cull_margin);
   return near * near - search.witness_d2 <= 2.0 * search.reach * (far + impl.cull_margin);
 }
@@ -218,7 +226,7 @@ void test_pending(RangeSearch& search) {
   for (size_t k = 0; k < groups * detail::kLanes; ++k) {
     const int32_t t = search.pending[std::min(k, n - 1)];  // padded with the last one
     detail::set_lane_corners(search.lanes.data() + (k / detail::kLanes) * detail::kGroupDoubles, k % detail::kLanes,
-                             impl.corner(t, 0), impl.corner(t, 1), impl.corner(t, 2));
+                             impl.rows[static_cast<size_t>(t)]);
   }
   detail::lane_kernels().squared_distances(search.c, search.lanes.data(), groups, search.d2.data());
   for (size_t k = 0; k < n; ++k) {
@@ -389,6 +397,11 @@ DistanceQuery::DistanceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<
     const double e1 = norm(m.corner(ti, 1) - m.corner(ti, 0)), e2 = norm(m.corner(ti, 2) - m.corner(ti, 0));
     m.plane_normal[t] = len > 1e-6 * e1 * e2 ? m.face_normal[t] : Vec3{};
   }
+  m.rows.resize(m.mesh.triangles.size());
+  for (size_t t = 0; t < m.mesh.triangles.size(); ++t) {
+    const auto ti = static_cast<int32_t>(t);
+    m.rows[t] = detail::triangle_rows(m.corner(ti, 0), m.corner(ti, 1), m.corner(ti, 2), m.plane_normal[t]);
+  }
   // Neighbours across edges (the mesh is closed and manifold: exactly one per edge) and
   // angle-weighted vertex pseudo-normals.
   m.neighbor.assign(3 * m.mesh.triangles.size(), -1);
@@ -529,7 +542,8 @@ bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
   out.triangles.clear();
   out.distances.clear();
   out.lanes.clear();
-  std::vector<std::pair<double, int32_t>> found;
+  thread_local std::vector<std::pair<double, int32_t>> found;  // scratch: no allocation per list
+  found.clear();
   // Padded so that points a few ulps outside the ball still find their triangle.
   const double padded = radius + m.cull_margin;
   // With spatial splits Embree may report a triangle twice: count distinct ones.
@@ -547,8 +561,7 @@ bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
   out.distances.reserve(found.size());
   out.lanes.reserve((found.size() + detail::kLanes - 1) / detail::kLanes * detail::kGroupDoubles);
   for (const auto& [d, t] : found) {
-    detail::append_lane(out.lanes, out.triangles.size(), m.corner(t, 0), m.corner(t, 1), m.corner(t, 2),
-                        m.plane_normal[static_cast<size_t>(t)]);
+    detail::append_lane(out.lanes, out.triangles.size(), m.rows[static_cast<size_t>(t)]);
     out.distances.push_back(d);
     out.triangles.push_back(t);
   }

@@ -196,25 +196,21 @@ const LaneKernels kPortable{squared_distances_portable, closest_portable, any_cl
 
 }  // namespace
 
-void set_lane_corners(double* group, size_t lane, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3* corners[3] = {&a, &b, &c};
-  for (size_t corner = 0; corner < 3; ++corner) {
-    for (int axis = 0; axis < 3; ++axis) {
-      group[(3 * corner + static_cast<size_t>(axis)) * kLanes + lane] = (*corners[corner])[axis];
-    }
-  }
+TriangleRows triangle_rows(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& n) {
+  const Vec3 centre = (a + b + c) / 3.0;
+  const double radius = std::max({distance(a, centre), distance(b, centre), distance(c, centre)});
+  return {a.x, a.y, a.z, b.x, b.y, b.z, c.x, c.y, c.z, n.x, n.y, n.z, dot(n, a), centre.x, centre.y, centre.z, radius};
 }
 
-void append_lane(std::vector<double>& lanes, size_t entry, const Vec3& a, const Vec3& b, const Vec3& c,
-                 const Vec3& n) {
+void set_lane_corners(double* group, size_t lane, const TriangleRows& rows) {
+  for (size_t row = 0; row < 9; ++row) group[row * kLanes + lane] = rows[row];
+}
+
+void append_lane(std::vector<double>& lanes, size_t entry, const TriangleRows& rows) {
   const size_t lane = entry % kLanes;
   if (lane == 0) lanes.resize(lanes.size() + kGroupDoubles, 0.0);
   double* g = lanes.data() + (entry / kLanes) * kGroupDoubles;
-  set_lane_corners(g, lane, a, b, c);
-  const Vec3 centre = (a + b + c) / 3.0;
-  const double radius = std::max({distance(a, centre), distance(b, centre), distance(c, centre)});
-  const double rows[] = {n.x, n.y, n.z, dot(n, a), centre.x, centre.y, centre.z, radius};
-  for (size_t row = 9; row < kGroupRows; ++row) g[row * kLanes + lane] = rows[row - 9];
+  for (size_t row = 0; row < kGroupRows; ++row) g[row * kLanes + lane] = rows[row];
 }
 
 void pad_lanes(std::vector<double>& lanes, size_t count) {

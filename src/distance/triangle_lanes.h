@@ -12,6 +12,7 @@
 // rounds differently), and the CPU picks once.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -29,12 +30,14 @@ constexpr size_t kLanes = 4;
 constexpr size_t kGroupRows = 17;
 constexpr size_t kGroupDoubles = kGroupRows * kLanes;
 
-// Appends entry `entry`, triangle (a, b, c) with plane normal n, to `lanes`, opening a
-// group when needed.
-void append_lane(std::vector<double>& lanes, size_t entry, const Vec3& a, const Vec3& b, const Vec3& c,
-                 const Vec3& n);
-// Writes triangle (a, b, c) into rows 0-8 of lane `lane` of the group at `group`.
-void set_lane_corners(double* group, size_t lane, const Vec3& a, const Vec3& b, const Vec3& c);
+// One triangle's column of a group: triangle (a, b, c) with plane normal n.
+using TriangleRows = std::array<double, kGroupRows>;
+TriangleRows triangle_rows(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& n);
+
+// Appends entry `entry` to `lanes`, opening a group when needed.
+void append_lane(std::vector<double>& lanes, size_t entry, const TriangleRows& rows);
+// Writes the corners (rows 0-8) into lane `lane` of the group at `group`.
+void set_lane_corners(double* group, size_t lane, const TriangleRows& rows);
 // Fills the last group's unused lanes with copies of entry `count - 1` (a copy changes no
 // minimum and no verdict).
 void pad_lanes(std::vector<double>& lanes, size_t count);

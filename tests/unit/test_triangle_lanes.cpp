@@ -58,7 +58,7 @@ TEST(TriangleLanes, SquaredDistancesAreBitIdenticalToTheScalarFunction) {
     }
     std::vector<double> lanes;
     for (size_t i = 0; i < triangles.size(); ++i) {
-      detail::append_lane(lanes, i, triangles[i].a, triangles[i].b, triangles[i].c, Vec3{});
+      detail::append_lane(lanes, i, detail::triangle_rows(triangles[i].a, triangles[i].b, triangles[i].c, Vec3{}));
     }
     detail::pad_lanes(lanes, triangles.size());
     const size_t groups = lanes.size() / kGroupDoubles;
