@@ -1,7 +1,12 @@
 #include "medial/sheets/segment_sheets.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <deque>
 #include <numeric>
 #include <utility>
@@ -73,9 +78,32 @@ SheetSummary segment_sheets(MedialPoints& points, const SheetOptions& options) {
     }
   }
 
-  // Breadth-first search over "26-neighbours whose normals agree", orienting as it goes.
+  // The sheet graph: for each point with a normal, its 26-neighbours with a normal within
+  // max_normal_angle of its own up to orientation (a sign flip changes no |cos|), in the
+  // lookup's order. Built in parallel (two passes: count, then fill), so that only the
+  // breadth-first search below is serial.
   const VoxelLookup lookup(points);
   const double min_cos = std::cos(options.max_normal_angle);
+  auto for_each_edge = [&](size_t q, auto&& visit) {
+    if (!has_normal[q]) return;
+    lookup.for_each_neighbour(points.voxel[q], [&](int32_t p) {
+      if (has_normal[p] && std::abs(dot(points.normal[p], points.normal[q])) >= min_cos) visit(p);
+    });
+  };
+  std::vector<size_t> first(n_points + 1, 0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n_points, 1024), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t q = r.begin(); q != r.end(); ++q) for_each_edge(q, [&](int32_t) { ++first[q + 1]; });
+  });
+  for (size_t q = 0; q < n_points; ++q) first[q + 1] += first[q];
+  std::vector<int32_t> edges(first[n_points]);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n_points, 1024), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t q = r.begin(); q != r.end(); ++q) {
+      size_t e = first[q];
+      for_each_edge(q, [&](int32_t p) { edges[e++] = p; });
+    }
+  });
+
+  // Breadth-first search over the graph, orienting as it goes.
   std::vector<int32_t> component(n_points, -1);
   std::vector<int64_t> component_size;
   std::deque<int32_t> queue;
@@ -89,17 +117,16 @@ SheetSummary segment_sheets(MedialPoints& points, const SheetOptions& options) {
       const int32_t q = queue.front();
       queue.pop_front();
       ++component_size[id];
-      lookup.for_each_neighbour(points.voxel[q], [&](int32_t p) {
-        if (!has_normal[p] || component[p] >= 0) return;
-        const double c = dot(points.normal[p], points.normal[q]);
-        if (std::abs(c) < min_cos) return;
-        if (c < 0.0) {  // orient p like its parent q: flip N, swap the spokes
+      for (size_t e = first[static_cast<size_t>(q)]; e < first[static_cast<size_t>(q) + 1]; ++e) {
+        const int32_t p = edges[e];
+        if (component[p] >= 0) continue;
+        if (dot(points.normal[p], points.normal[q]) < 0.0) {  // orient p like its parent q: flip N, swap the spokes
           points.normal[p] = -points.normal[p];
           std::swap(points.spoke_a[p], points.spoke_b[p]);
         }
         component[p] = id;
         queue.push_back(p);
-      });
+      }
     }
   }
 
@@ -126,14 +153,22 @@ SheetSummary segment_sheets(MedialPoints& points, const SheetOptions& options) {
   }
 
   // Edges of the sheet graph that the BFS tree's orientation leaves inconsistent (each
-  // unordered pair counted once, from its lower index).
-  for (size_t q = 0; q < n_points; ++q) {
-    if (points.sheet[q] < 0) continue;
-    lookup.for_each_neighbour(points.voxel[q], [&](int32_t p) {
-      if (p <= static_cast<int32_t>(q) || points.sheet[p] != points.sheet[q]) return;
-      if (dot(points.normal[p], points.normal[q]) <= -min_cos) ++summary.orientation_conflicts;
-    });
-  }
+  // unordered pair counted once, from its lower index). Such a pair has |cos| >= min_cos,
+  // so it is an edge of the graph.
+  summary.orientation_conflicts = tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, n_points, 1024), int64_t{0},
+      [&](const tbb::blocked_range<size_t>& r, int64_t conflicts) {
+        for (size_t q = r.begin(); q != r.end(); ++q) {
+          if (points.sheet[q] < 0) continue;
+          for (size_t e = first[q]; e < first[q + 1]; ++e) {
+            const int32_t p = edges[e];
+            if (p <= static_cast<int32_t>(q) || points.sheet[p] != points.sheet[q]) continue;
+            if (dot(points.normal[p], points.normal[q]) <= -min_cos) ++conflicts;
+          }
+        }
+        return conflicts;
+      },
+      std::plus<int64_t>());
   return summary;
 }
 
