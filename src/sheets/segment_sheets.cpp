@@ -6,8 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <deque>
+#include <functional>
 #include <numeric>
 #include <utility>
 
