@@ -141,18 +141,25 @@ inline bool improves(double d2, int32_t t, double best_d2, int32_t best_t) {
   return d2 < best_d2 || (d2 == best_d2 && t < best_t);
 }
 
+// Squared distances from p to triangles[0, n) (n > 0), in groups of lanes written to
+// `lanes` (the last group padded with the last triangle), into d2.
+void batch_squared_distances(const DistanceQuery::Impl& impl, const Vec3& p, const int32_t* triangles, size_t n,
+                             double* lanes, double* d2) {
+  const size_t groups = (n + detail::kLanes - 1) / detail::kLanes;
+  for (size_t k = 0; k < groups * detail::kLanes; ++k) {
+    const auto t = static_cast<size_t>(triangles[std::min(k, n - 1)]);
+    detail::set_lane_corners(lanes + (k / detail::kLanes) * detail::kGroupDoubles, k % detail::kLanes, impl.rows[t]);
+  }
+  detail::lane_kernels().squared_distances(p, lanes, groups, d2);
+}
+
 // Tests the pending triangles; whether the best improved.
 bool test_pending(ClosestSearch& search) {
   const size_t n = search.pending_count;
   if (n == 0) return false;
   search.pending_count = 0;
-  const DistanceQuery::Impl& impl = *search.impl;
-  for (size_t k = 0; k < detail::kLanes; ++k) {
-    const int32_t t = search.pending[std::min(k, n - 1)];  // padded with the last one
-    detail::set_lane_corners(search.lanes.data(), k, impl.rows[static_cast<size_t>(t)]);
-  }
   double d2[detail::kLanes];
-  detail::lane_kernels().squared_distances(search.p, search.lanes.data(), 1, d2);
+  batch_squared_distances(*search.impl, search.p, search.pending.data(), n, search.lanes.data(), d2);
   bool improved = false;
   for (size_t k = 0; k < n; ++k) {
     const int32_t t = search.pending[k];
@@ -221,14 +228,7 @@ void test_pending(RangeSearch& search) {
   const size_t n = search.pending_count;
   search.pending_count = 0;
   if (n == 0 || search.overflow) return;
-  const DistanceQuery::Impl& impl = *search.impl;
-  const size_t groups = (n + detail::kLanes - 1) / detail::kLanes;
-  for (size_t k = 0; k < groups * detail::kLanes; ++k) {
-    const int32_t t = search.pending[std::min(k, n - 1)];  // padded with the last one
-    detail::set_lane_corners(search.lanes.data() + (k / detail::kLanes) * detail::kGroupDoubles, k % detail::kLanes,
-                             impl.rows[static_cast<size_t>(t)]);
-  }
-  detail::lane_kernels().squared_distances(search.c, search.lanes.data(), groups, search.d2.data());
+  batch_squared_distances(*search.impl, search.c, search.pending.data(), n, search.lanes.data(), search.d2.data());
   for (size_t k = 0; k < n; ++k) {
     if (search.d2[k] > search.radius2) continue;  // radius2 includes the rounding margin
     const int32_t t = search.pending[k];
