@@ -66,6 +66,12 @@ target_include_directories(medial
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(medial PRIVATE embree TBB::tbb assimp::assimp OpenVDB::openvdb)
 set_target_properties(medial PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# No fused multiply-adds, whatever -march a user adds: the four-at-a-time distance kernels
+# (src/distance/triangle_lanes.cpp) are bit-identical to the scalar test only if neither is
+# contracted, and the same bytes on every machine need the same rounding.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(medial PRIVATE -ffp-contract=off)
+endif()
 medial_set_warnings(medial)
 
 add_executable(medial_cli
