@@ -21,6 +21,11 @@ target_compile_definitions(medial_tests PRIVATE
   MEDIAL_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 add_dependencies(medial_tests medial_cli)
 medial_set_warnings(medial_tests)
+# As the library (CMakeLists.txt): the lane kernels' test computes its scalar reference here,
+# and a contracted multiply-add would round it differently.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(medial_tests PRIVATE -ffp-contract=off)
+endif()
 gtest_discover_tests(medial_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The PLY loads with numpy. Debian's python3 has python3-numpy; another python3 first on

@@ -32,6 +32,14 @@ inline uint64_t voxel_key(int64_t i, int64_t j, int64_t k) {
   return (static_cast<uint64_t>(i) << 42) | (static_cast<uint64_t>(j) << 21) | static_cast<uint64_t>(k);
 }
 
+// The 27 lattice points of a voxel's 8 children, at the children's level: index
+// 9 a + 3 b + c for offsets (a, b, c) in {0, 1, 2}^3 from the voxel's minimum corner. Child
+// `child` (bits i, j, k) has its corner `corner` (bits i, j, k) at offsets child bit +
+// corner bit.
+inline int family_corner_index(int child, int corner) {
+  return 9 * ((child >> 2) + (corner >> 2)) + 3 * (((child >> 1) & 1) + ((corner >> 1) & 1)) + ((child & 1) + (corner & 1));
+}
+
 class LatticeFeet {
  public:
   // The corners of voxels[n] (at `level`) for every n with use[n] != 0 (`use` may be longer).

@@ -10,9 +10,11 @@
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
 
 #include "medial/detect/sphere_directions.h"
 #include "medial/distance/distance_query.h"
@@ -26,6 +28,9 @@ namespace {
 using detail::kMaxCandidates;
 // Voxels per progress report and per parallel batch.
 constexpr size_t kBatch = 1 << 14;
+// FamilyFeet's lists are used where they hold about this many triangles per contact or
+// fewer (measured: torus, head and pear at 256 at 10-31 gain, venus at 256 at 97 loses).
+constexpr double kFamilyCapTriangles = 64.0;
 }  // namespace
 
 void DetectOptions::validate() const {
@@ -138,6 +143,93 @@ bool takes_spread_test(const VoxelGrid& grid, int32_t level, const Task& task, c
          options.corner_spread_rel_angle > 0.0 && cc.inside && cc.distance >= rho;
 }
 
+// A family: the 8 children of a voxel subdivided at the level above, tasks [first, first + 8)
+// of the level (the fold pushes them together, in child order). Their centres (rho_P / 2
+// from the parent's centre c_P) and their 27 corners (at most rho_P) all lie in the parent's
+// ball, so one candidate list for it answers the level's closest points there: one BVH query
+// and one range query for the family, instead of a BVH query per centre and per corner.
+// Exact either way (the list holds every triangle attaining D at those points), so the
+// results are those of the BVH.
+class FamilyFeet {
+ public:
+  FamilyFeet(const DistanceQuery& query, const VoxelGrid& grid, int32_t level, const DetectOptions& options,
+             const SalienceBounds& salience, double spread_angle, double flux_spread_angle)
+      : query_(query),
+        grid_(grid),
+        level_(level),
+        options_(options),
+        salience_(salience),
+        spread_cos_(std::cos(spread_angle)),
+        flux_spread_cos_(std::cos(flux_spread_angle)) {}
+
+  // Fills centre[], tested[] (takes_spread_test) and spread[] (the corner spread test, where
+  // tested) for the family's 8 tasks.
+  void examine(const Task* family, ClosestPoint* centre, uint8_t* tested, uint8_t* spread) {
+    const VoxelIndex& v0 = family[0].voxel;
+    parent_ = {v0[0] >> 1, v0[1] >> 1, v0[2] >> 1};
+    const Vec3 c_parent = grid_.center(level_ - 1, parent_);
+    const ClosestPoint parent_foot = query_.closest_point(c_parent, hint_);
+    hint_ = parent_foot.triangle;
+    listed_ = query_.candidates(c_parent, parent_foot, grid_.circumradius(level_ - 1), detail::kMaxBlockCandidates,
+                                list_);
+    known_.fill(false);
+    for (int child = 0; child < 8; ++child) {
+      centre[child] = closest(grid_.center(level_, family[child].voxel));
+      tested[child] = takes_spread_test(grid_, level_, family[child], centre[child], options_) ? 1 : 0;
+      spread[child] = 0;
+      if (!tested[child]) continue;
+      // As LatticeFeet::spread, on the family's lattice points: grad D at the inside corners.
+      Vec3 g[8];
+      int n = 0;
+      for (int corner = 0; corner < 8; ++corner) {
+        const int index = detail::family_corner_index(child, corner);
+        const ClosestPoint& cp = corner_foot(index);
+        if (cp.inside && cp.distance > 0.0) g[n++] = (corner_position(index) - cp.point) / cp.distance;
+      }
+      // Where a point may be salient by radius alone, the flux threshold's object angle.
+      const bool small_radius = centre[child].distance + grid_.circumradius(level_) < salience_.min_radius;
+      spread[child] = detail::gradients_spread(g, n, small_radius ? spread_cos_ : flux_spread_cos_) ? 1 : 0;
+    }
+  }
+
+ private:
+  ClosestPoint closest(const Vec3& p) {
+    const ClosestPoint cp = listed_ ? query_.closest_point(p, list_) : query_.closest_point(p, hint_);
+    hint_ = cp.triangle;
+    return cp;
+  }
+  // Lattice point `index` (family_corner_index) at the children's level: the same
+  // arithmetic as LatticeFeet::position.
+  Vec3 corner_position(int index) const {
+    const double h = grid_.edge(level_);
+    const int64_t i = 2 * int64_t{parent_[0]} + index / 9, j = 2 * int64_t{parent_[1]} + (index / 3) % 3,
+                  k = 2 * int64_t{parent_[2]} + index % 3;
+    return grid_.origin + Vec3{static_cast<double>(i) * h, static_cast<double>(j) * h, static_cast<double>(k) * h};
+  }
+  const ClosestPoint& corner_foot(int index) {
+    const auto i = static_cast<size_t>(index);
+    if (!known_[i]) {
+      feet_[i] = closest(corner_position(index));
+      known_[i] = true;
+    }
+    return feet_[i];
+  }
+
+  const DistanceQuery& query_;
+  const VoxelGrid& grid_;
+  const int32_t level_;
+  const DetectOptions& options_;
+  const SalienceBounds& salience_;
+  const double spread_cos_;
+  const double flux_spread_cos_;
+  VoxelIndex parent_{};
+  CandidateSet list_;
+  bool listed_ = false;
+  int32_t hint_ = -1;
+  std::array<ClosestPoint, 27> feet_;
+  std::array<bool, 27> known_{};
+};
+
 // `cc`: B(c) of the voxel's centre. `spread`: for a voxel that takes_spread_test(), whether
 // its corner gradients spread.
 Evaluation evaluate(const DistanceQuery& query, const VoxelGrid& grid, int32_t level, bool block_level,
@@ -218,6 +310,23 @@ Evaluation evaluate(const DistanceQuery& query, const VoxelGrid& grid, int32_t l
 }  // namespace
 
 namespace {
+
+// Applies to `voxels` (distinct) and to each array beside it the permutation that sorts
+// `voxels`.
+template <typename... Arrays>
+void sort_by_voxel(std::vector<VoxelIndex>& voxels, Arrays&... arrays) {
+  std::vector<uint32_t> order(voxels.size());
+  for (size_t n = 0; n < order.size(); ++n) order[n] = static_cast<uint32_t>(n);
+  tbb::parallel_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return voxels[a] < voxels[b]; });
+  auto permute = [&](auto& array) {
+    std::remove_reference_t<decltype(array)> sorted(array.size());
+    tbb::parallel_for(size_t{0}, order.size(), [&](size_t n) { sorted[n] = array[order[n]]; });
+    array.swap(sorted);
+  };
+  permute(voxels);
+  (permute(arrays), ...);
+}
+
 DetectResult detect_to_level(const DistanceQuery& query, const VoxelGrid& grid, const DetectOptions& options,
                              const SalienceBounds& salience, const ProgressCallback& progress, int32_t last_level) {
   options.validate();
@@ -227,6 +336,16 @@ DetectResult detect_to_level(const DistanceQuery& query, const VoxelGrid& grid, 
       options.corner_spread_rel_angle * 2.0 * flux_object_angle(options.final_flux_threshold);
   DetectResult result;
   result.grid = grid;
+  double mean_triangle_area = 0.0;
+  {
+    const TriangleMesh& mesh = query.mesh();
+    for (const auto& t : mesh.triangles) {
+      const Vec3& a = mesh.vertices[static_cast<size_t>(t[0])];
+      mean_triangle_area += 0.5 * norm(cross(mesh.vertices[static_cast<size_t>(t[1])] - a,
+                                             mesh.vertices[static_cast<size_t>(t[2])] - a));
+    }
+    mean_triangle_area /= static_cast<double>(mesh.triangles.size());
+  }
 
   const int32_t first_level = std::min(options.start_level, grid.finest_level);
   std::vector<Task> current;
@@ -251,33 +370,59 @@ DetectResult detect_to_level(const DistanceQuery& query, const VoxelGrid& grid, 
     std::vector<Evaluation> eval(std::min(current.size(), kBatch));
     std::vector<ClosestPoint> centre(eval.size());
     std::vector<uint8_t> spread_tested(eval.size());
+    std::vector<uint8_t> spread(eval.size());
     std::vector<VoxelIndex> batch_voxels;
+    // Past the first level `current` is a sequence of families of 8 (the fold pushes each
+    // subdivided voxel's children together), and kBatch is a multiple of 8. A family's
+    // list pays where it is short: about pi (2 rho_P)^2 / (mean triangle area) triangles
+    // around each contact of the parent's ball. Past kFamilyCapTriangles the BVH answers
+    // (the same results either way; venus at 256: 97, slower with lists).
+    const double rho_parent = grid.circumradius(level - 1);
+    const bool families =
+        level > first_level && M_PI * 4.0 * rho_parent * rho_parent <= kFamilyCapTriangles * mean_triangle_area;
     for (size_t begin = 0; begin < current.size(); begin += kBatch) {
       const size_t end = std::min(current.size(), begin + kBatch);
-      // B(c) of every centre, then the shared corners of the voxels that take the spread
-      // test, then the rest of the evaluation.
-      tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 16), [&](const tbb::blocked_range<size_t>& r) {
-        int32_t hint = -1;
-        for (size_t n = r.begin(); n != r.end(); ++n) {
-          centre[n - begin] = query.closest_point(grid.center(level, current[n].voxel), hint);
-          hint = centre[n - begin].triangle;
-          spread_tested[n - begin] =
-              takes_spread_test(grid, level, current[n], centre[n - begin], options) ? 1 : 0;
-        }
-      });
-      batch_voxels.clear();
-      for (size_t n = begin; n < end; ++n) batch_voxels.push_back(current[n].voxel);
-      const detail::LatticeFeet corners(query, grid, level, batch_voxels, spread_tested);
+      // B(c) of every centre and the corner spread test where it applies, then the rest of
+      // the evaluation.
+      if (families) {
+        tbb::parallel_for(tbb::blocked_range<size_t>(begin / 8, end / 8, 2), [&](const tbb::blocked_range<size_t>& r) {
+          FamilyFeet feet(query, grid, level, options, salience, spread_angle, flux_spread_angle);
+          for (size_t f = r.begin(); f != r.end(); ++f) {
+            const size_t n = 8 * f - begin;
+            feet.examine(&current[8 * f], &centre[n], &spread_tested[n], &spread[n]);
+          }
+        });
+      } else {
+        // The first level: the shared corners of the batch, computed once each (LatticeFeet).
+        tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 16), [&](const tbb::blocked_range<size_t>& r) {
+          int32_t hint = -1;
+          for (size_t n = r.begin(); n != r.end(); ++n) {
+            centre[n - begin] = query.closest_point(grid.center(level, current[n].voxel), hint);
+            hint = centre[n - begin].triangle;
+            spread_tested[n - begin] =
+                takes_spread_test(grid, level, current[n], centre[n - begin], options) ? 1 : 0;
+          }
+        });
+        batch_voxels.clear();
+        for (size_t n = begin; n < end; ++n) batch_voxels.push_back(current[n].voxel);
+        const detail::LatticeFeet corners(query, grid, level, batch_voxels, spread_tested);
+        tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 16), [&](const tbb::blocked_range<size_t>& r) {
+          for (size_t n = r.begin(); n != r.end(); ++n) {
+            // Where a point may be salient by radius alone, the flux threshold's object angle.
+            const bool small_radius = centre[n - begin].distance + grid.circumradius(level) < salience.min_radius;
+            spread[n - begin] = spread_tested[n - begin] != 0 &&
+                                        corners.spread(current[n].voxel, small_radius ? spread_angle : flux_spread_angle)
+                                    ? 1
+                                    : 0;
+          }
+        });
+      }
       tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 16), [&](const tbb::blocked_range<size_t>& r) {
         CandidateSet candidates;
         for (size_t n = r.begin(); n != r.end(); ++n) {
-          const bool tested = spread_tested[n - begin] != 0;
-          // Where a point may be salient by radius alone, the flux threshold's object angle.
-          const bool small_radius = centre[n - begin].distance + grid.circumradius(level) < salience.min_radius;
-          const bool spread =
-              tested && corners.spread(current[n].voxel, small_radius ? spread_angle : flux_spread_angle);
-          eval[n - begin] = evaluate(query, grid, level, block_level, current[n], centre[n - begin], tested, spread,
-                                     options, salience, directions, candidates);
+          eval[n - begin] = evaluate(query, grid, level, block_level, current[n], centre[n - begin],
+                                     spread_tested[n - begin] != 0, spread[n - begin] != 0, options, salience,
+                                     directions, candidates);
         }
       });
       for (size_t n = begin; n < end; ++n) {
@@ -319,9 +464,11 @@ DetectResult detect_to_level(const DistanceQuery& query, const VoxelGrid& grid, 
     }
     result.levels.push_back(stats);
     if (finest || block_level) break;
-    tbb::parallel_sort(next.begin(), next.end());
-    current = std::move(next);
+    current = std::move(next);  // in families, not sorted (FamilyFeet)
   }
+  // The families' order is not voxel order: sort the outputs.
+  sort_by_voxel(result.finest, result.crossing, result.corner_test, result.centre_feet);
+  sort_by_voxel(result.blocks, result.block_search, result.block_feet);
   return result;
 }
 }  // namespace

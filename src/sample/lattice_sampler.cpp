@@ -41,12 +41,6 @@ namespace medial::detail {
 namespace {
 
 constexpr size_t kBatch = 1 << 15;
-// The block's list covers a ball of 3 rho, thicker than the sphere sampler's per-voxel
-// lists: a larger cap before the BVH takes over. A scan of the list streams through its
-// bounds (a few ns an entry) where a BVH query near the medial surface of a dense mesh
-// costs about 7 us, so lists of thousands still win: at 256 a cap of 768 left venus 127 k
-// overflowing blocks of 252 k and 3,072 left 891 (39 -> 29-33 s), the pear 3.5 -> 2.8 s.
-constexpr size_t kMaxBlockCandidates = 16 * kMaxCandidates;
 // Neighbour-guided passes after the lattice rays (fill_holes); each grows the sampled
 // sheets by up to one voxel.
 constexpr int kFillPasses = 2;
@@ -268,12 +262,8 @@ class BlockSampler {
   static VoxelIndex child_of(const VoxelIndex& b, int child) {
     return {2 * b[0] + (child >> 2), 2 * b[1] + ((child >> 1) & 1), 2 * b[2] + (child & 1)};
   }
-  // The block's 27 lattice points, index 9 a + 3 b + c for offsets (a, b, c) in {0, 1, 2}^3
-  // from its minimum corner; a child's corner has offsets child bit + corner bit.
-  static int corner_index(int child, int corner) {
-    return 9 * ((child >> 2) + (corner >> 2)) + 3 * (((child >> 1) & 1) + ((corner >> 1) & 1)) +
-           ((child & 1) + (corner & 1));
-  }
+  // The block's 27 lattice points (family_corner_index).
+  static int corner_index(int child, int corner) { return family_corner_index(child, corner); }
   VoxelIndex lattice_point(int index) const {
     return {2 * block_[0] + index / 9, 2 * block_[1] + (index / 3) % 3, 2 * block_[2] + index % 3};
   }
