@@ -8,6 +8,7 @@
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -39,6 +40,60 @@ inline uint64_t voxel_key(int64_t i, int64_t j, int64_t k) {
 inline int family_corner_index(int child, int corner) {
   return 9 * ((child >> 2) + (corner >> 2)) + 3 * (((child >> 1) & 1) + ((corner >> 1) & 1)) + ((child & 1) + (corner & 1));
 }
+
+// The feet of a family's 27 lattice points (family_corner_index), each computed once, by
+// the owner's closest-point function (over its list or the BVH): the lattice sampler's
+// blocks and the octree's families.
+class FamilyLattice {
+ public:
+  // A new family: the children of voxel `parent`, at a level of voxel edge `edge`.
+  void begin(const Vec3& origin, double edge, const VoxelIndex& parent) {
+    origin_ = origin;
+    edge_ = edge;
+    parent_ = parent;
+    known_.fill(false);
+  }
+
+  // Lattice point `index`'s index at the children's level, and its position.
+  VoxelIndex point(int index) const {
+    return {2 * parent_[0] + index / 9, 2 * parent_[1] + (index / 3) % 3, 2 * parent_[2] + index % 3};
+  }
+  Vec3 position(int index) const {
+    const VoxelIndex g = point(index);
+    return origin_ + Vec3{g[0] * edge_, g[1] * edge_, g[2] * edge_};
+  }
+
+  template <typename Closest>
+  const ClosestPoint& foot(int index, Closest&& closest) {
+    const auto i = static_cast<size_t>(index);
+    if (!known_[i]) {
+      feet_[i] = closest(position(index));
+      known_[i] = true;
+    }
+    return feet_[i];
+  }
+
+  // Whether grad D at child `child`'s inside corners spreads past acos(max_cos): the corner
+  // spread test of LatticeFeet::spread on the family's points.
+  template <typename Closest>
+  bool spread(int child, double max_cos, Closest&& closest) {
+    Vec3 g[8];
+    int n = 0;
+    for (int corner = 0; corner < 8; ++corner) {
+      const int index = family_corner_index(child, corner);
+      const ClosestPoint& cp = foot(index, closest);
+      if (cp.inside && cp.distance > 0.0) g[n++] = (position(index) - cp.point) / cp.distance;
+    }
+    return gradients_spread(g, n, max_cos);
+  }
+
+ private:
+  Vec3 origin_;
+  double edge_ = 0.0;
+  VoxelIndex parent_{};
+  std::array<ClosestPoint, 27> feet_;
+  std::array<bool, 27> known_{};
+};
 
 class LatticeFeet {
  public:

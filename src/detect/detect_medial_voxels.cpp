@@ -172,23 +172,16 @@ class FamilyFeet {
     hint_ = parent_foot.triangle;
     listed_ = query_.candidates(c_parent, parent_foot, grid_.circumradius(level_ - 1), detail::kMaxBlockCandidates,
                                 list_);
-    known_.fill(false);
+    lattice_.begin(grid_.origin, grid_.edge(level_), parent_);
+    auto closest = [this](const Vec3& p) { return this->closest(p); };
     for (int child = 0; child < 8; ++child) {
       centre[child] = closest(grid_.center(level_, family[child].voxel));
       tested[child] = takes_spread_test(grid_, level_, family[child], centre[child], options_) ? 1 : 0;
       spread[child] = 0;
       if (!tested[child]) continue;
-      // As LatticeFeet::spread, on the family's lattice points: grad D at the inside corners.
-      Vec3 g[8];
-      int n = 0;
-      for (int corner = 0; corner < 8; ++corner) {
-        const int index = detail::family_corner_index(child, corner);
-        const ClosestPoint& cp = corner_foot(index);
-        if (cp.inside && cp.distance > 0.0) g[n++] = (corner_position(index) - cp.point) / cp.distance;
-      }
       // Where a point may be salient by radius alone, the flux threshold's object angle.
       const bool small_radius = centre[child].distance + grid_.circumradius(level_) < salience_.min_radius;
-      spread[child] = detail::gradients_spread(g, n, small_radius ? spread_cos_ : flux_spread_cos_) ? 1 : 0;
+      spread[child] = lattice_.spread(child, small_radius ? spread_cos_ : flux_spread_cos_, closest) ? 1 : 0;
     }
   }
 
@@ -197,22 +190,6 @@ class FamilyFeet {
     const ClosestPoint cp = listed_ ? query_.closest_point(p, list_) : query_.closest_point(p, hint_);
     hint_ = cp.triangle;
     return cp;
-  }
-  // Lattice point `index` (family_corner_index) at the children's level: the same
-  // arithmetic as LatticeFeet::position.
-  Vec3 corner_position(int index) const {
-    const double h = grid_.edge(level_);
-    const int64_t i = 2 * int64_t{parent_[0]} + index / 9, j = 2 * int64_t{parent_[1]} + (index / 3) % 3,
-                  k = 2 * int64_t{parent_[2]} + index % 3;
-    return grid_.origin + Vec3{static_cast<double>(i) * h, static_cast<double>(j) * h, static_cast<double>(k) * h};
-  }
-  const ClosestPoint& corner_foot(int index) {
-    const auto i = static_cast<size_t>(index);
-    if (!known_[i]) {
-      feet_[i] = closest(corner_position(index));
-      known_[i] = true;
-    }
-    return feet_[i];
   }
 
   const DistanceQuery& query_;
@@ -226,8 +203,7 @@ class FamilyFeet {
   CandidateSet list_;
   bool listed_ = false;
   int32_t hint_ = -1;
-  std::array<ClosestPoint, 27> feet_;
-  std::array<bool, 27> known_{};
+  detail::FamilyLattice lattice_;
 };
 
 // `cc`: B(c) of the voxel's centre. `spread`: for a voxel that takes_spread_test(), whether

@@ -206,7 +206,7 @@ class BlockSampler {
       counted.block_pruned = true;
       return counted;
     }
-    known_.fill(false);
+    lattice_.begin(grid_.origin, grid_.voxel_size, block_);
     shot_.fill(false);
 
     for (int child = 0; child < 8; ++child) {
@@ -250,8 +250,8 @@ class BlockSampler {
         if (shot_[static_cast<size_t>(index)]) continue;
         shot_[static_cast<size_t>(index)] = true;
         const ClosestPoint& cp = corner_foot(index);
-        const VoxelIndex g = lattice_point(index);
-        shoot(corner_position(index), cp, rho_, lattice_key(2 * int64_t{g[0]}, 2 * int64_t{g[1]}, 2 * int64_t{g[2]}),
+        const VoxelIndex g = lattice_.point(index);
+        shoot(lattice_.position(index), cp, rho_, lattice_key(2 * int64_t{g[0]}, 2 * int64_t{g[1]}, 2 * int64_t{g[2]}),
               counts, hits);
       }
     }
@@ -264,15 +264,6 @@ class BlockSampler {
   }
   // The block's 27 lattice points (family_corner_index).
   static int corner_index(int child, int corner) { return family_corner_index(child, corner); }
-  VoxelIndex lattice_point(int index) const {
-    return {2 * block_[0] + index / 9, 2 * block_[1] + (index / 3) % 3, 2 * block_[2] + index % 3};
-  }
-  Vec3 corner_position(int index) const {
-    const VoxelIndex g = lattice_point(index);
-    const double h = grid_.voxel_size;
-    return grid_.origin + Vec3{g[0] * h, g[1] * h, g[2] * h};
-  }
-
   ClosestPoint closest(const Vec3& p) {
     if (listed_) return query_.closest_point(p, list_);
     const ClosestPoint cp = query_.closest_point(p, hint_);
@@ -281,24 +272,12 @@ class BlockSampler {
   }
 
   const ClosestPoint& corner_foot(int index) {
-    const auto i = static_cast<size_t>(index);
-    if (!known_[i]) {
-      feet_[i] = closest(corner_position(index));
-      known_[i] = true;
-    }
-    return feet_[i];
+    return lattice_.foot(index, [this](const Vec3& p) { return closest(p); });
   }
 
   // The corner spread test of detect_medial_voxels (DetectOptions::corner_spread_rel_angle).
   bool spread(int child, double max_cos) {
-    Vec3 g[8];
-    int n = 0;
-    for (int corner = 0; corner < 8; ++corner) {
-      const int index = corner_index(child, corner);
-      const ClosestPoint& cp = corner_foot(index);
-      if (cp.inside && cp.distance > 0.0) g[n++] = (corner_position(index) - cp.point) / cp.distance;
-    }
-    return gradients_spread(g, n, max_cos);
+    return lattice_.spread(child, max_cos, [this](const Vec3& p) { return closest(p); });
   }
 
   // SalienceBounds' prune for the child's ball (c, rho): its spec 2.3 list is within the
@@ -352,8 +331,7 @@ class BlockSampler {
   std::vector<int32_t> child_triangles_;
   bool listed_ = false;
   int32_t hint_ = -1;
-  std::array<ClosestPoint, 27> feet_;
-  std::array<bool, 27> known_{};
+  FamilyLattice lattice_;       // the block's 27 lattice points and their feet
   std::array<bool, 27> shot_{};
 };
 
