@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "distance/triangle_lanes.h"
 #include "medial/detect/voxel_grid.h"
 #include "medial/distance/distance_query.h"
 #include "medial/mesh/read_mesh.h"
@@ -335,6 +336,60 @@ void candidates(benchmark::State& state, const std::string& name, Which which) {
   state.counters["set_size"] = built > 0.0 ? triangles / built : 0.0;
 }
 
+// Exact point-triangle tests as the list scans make them: every triangle of each medial
+// point's candidate set, one at a time (closest_point_on_triangle, the scalar test) or four
+// at a time in the lanes (src/distance/triangle_lanes.h; "portable", or the build this CPU
+// runs). Items are triangles, so items_per_second is the price of one test.
+enum class TriangleKernel { Scalar, PortableLanes, Lanes };
+
+void triangle_tests(benchmark::State& state, const std::string& name, TriangleKernel kernel) {
+  const PointSet* set = point_set(name, Which::Medial, state);
+  if (!set) return;
+  const medial::TriangleMesh& mesh = bench_mesh(name, state)->query->mesh();
+  std::vector<const QueryPoint*> listed;
+  for (const QueryPoint& qp : set->points)
+    if (qp.candidate_set >= 0) listed.push_back(&qp);
+  if (listed.empty()) {
+    state.SkipWithError("no candidate set within the cap");
+    return;
+  }
+  // The pipeline scans a block's list dozens of times while it is in cache: 4096 sets of
+  // 136 bytes an entry would measure memory instead. A few sets, repeated, would let the
+  // branch predictor learn the scalar test's branches. 512 sets (a few MB, in L3) do
+  // neither.
+  if (listed.size() > 512) listed.resize(512);
+  const medial::detail::LaneKernels& lanes =
+      kernel == TriangleKernel::PortableLanes ? medial::detail::portable_lane_kernels() : medial::detail::lane_kernels();
+  std::vector<double> d2;
+  size_t i = 0;
+  int64_t triangles = 0;
+  for (auto _ : state) {
+    const QueryPoint& qp = *listed[i];
+    const CandidateSet& cs = set->sets[static_cast<size_t>(qp.candidate_set)];
+    if (kernel == TriangleKernel::Scalar) {
+      double sum = 0.0;
+      for (const int32_t t : cs.triangles) {
+        const auto& f = mesh.triangles[static_cast<size_t>(t)];
+        sum += squared_norm(medial::closest_point_on_triangle(qp.p, mesh.vertices[static_cast<size_t>(f[0])],
+                                                              mesh.vertices[static_cast<size_t>(f[1])],
+                                                              mesh.vertices[static_cast<size_t>(f[2])])
+                                .point -
+                            qp.p);
+      }
+      benchmark::DoNotOptimize(sum);
+    } else {
+      const size_t groups = cs.lanes.size() / medial::detail::kGroupDoubles;
+      d2.resize(groups * medial::detail::kLanes);
+      lanes.squared_distances(qp.p, cs.lanes.data(), groups, d2.data());
+      benchmark::DoNotOptimize(d2.data());
+    }
+    triangles += static_cast<int64_t>(cs.size());
+    if (++i == listed.size()) i = 0;
+  }
+  state.SetItemsProcessed(triangles);
+  if (kernel == TriangleKernel::Lanes) state.SetLabel(lanes.name);
+}
+
 bool register_all() {
   for (const std::string& name : bench_mesh_names()) {
     for (Which which : {Which::Medial, Which::Boundary}) {
@@ -350,6 +405,10 @@ bool register_all() {
                                    1.01);
       benchmark::RegisterBenchmark(("DistanceQuery/candidates" + suffix).c_str(), candidates, name, which);
     }
+    benchmark::RegisterBenchmark(("TriangleTest/scalar/" + name).c_str(), triangle_tests, name, TriangleKernel::Scalar);
+    benchmark::RegisterBenchmark(("TriangleTest/portable_lanes/" + name).c_str(), triangle_tests, name,
+                                 TriangleKernel::PortableLanes);
+    benchmark::RegisterBenchmark(("TriangleTest/lanes/" + name).c_str(), triangle_tests, name, TriangleKernel::Lanes);
   }
   return true;
 }
