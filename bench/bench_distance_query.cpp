@@ -258,19 +258,23 @@ void closest_point_hint(benchmark::State& state, const std::string& name, Which 
   finish(state, *set);
 }
 
-// Over the points whose voxel's candidate set is within the cap; the rest are skipped
-// (the pipeline falls back to the BVH for them).
+// The points whose voxel's candidate set is within the cap (the pipeline falls back to the
+// BVH for the rest); none, with the case skipped, when there is no such point.
+std::vector<const QueryPoint*> listed_points(const PointSet& set, benchmark::State& state) {
+  std::vector<const QueryPoint*> listed;
+  for (const QueryPoint& qp : set.points)
+    if (qp.candidate_set >= 0) listed.push_back(&qp);
+  if (listed.empty()) state.SkipWithError("no candidate set within the cap");
+  return listed;
+}
+
+// Over the points whose voxel's candidate set is within the cap.
 void closest_point_candidates(benchmark::State& state, const std::string& name, Which which) {
   const PointSet* set = point_set(name, which, state);
   if (!set) return;
   const DistanceQuery& query = *bench_mesh(name, state)->query;
-  std::vector<const QueryPoint*> listed;
-  for (const QueryPoint& qp : set->points)
-    if (qp.candidate_set >= 0) listed.push_back(&qp);
-  if (listed.empty()) {
-    state.SkipWithError("no candidate set within the cap");
-    return;
-  }
+  const std::vector<const QueryPoint*> listed = listed_points(*set, state);
+  if (listed.empty()) return;
   const size_t n = listed.size();
   size_t i = 0;
   double triangles = 0.0;
@@ -346,13 +350,8 @@ void triangle_tests(benchmark::State& state, const std::string& name, TriangleKe
   const PointSet* set = point_set(name, Which::Medial, state);
   if (!set) return;
   const medial::TriangleMesh& mesh = bench_mesh(name, state)->query->mesh();
-  std::vector<const QueryPoint*> listed;
-  for (const QueryPoint& qp : set->points)
-    if (qp.candidate_set >= 0) listed.push_back(&qp);
-  if (listed.empty()) {
-    state.SkipWithError("no candidate set within the cap");
-    return;
-  }
+  std::vector<const QueryPoint*> listed = listed_points(*set, state);
+  if (listed.empty()) return;
   // The pipeline scans a block's list dozens of times while it is in cache: 4096 sets of
   // 136 bytes an entry would measure memory instead. A few sets, repeated, would let the
   // branch predictor learn the scalar test's branches. 512 sets (a few MB, in L3) do
