@@ -173,7 +173,7 @@ class FamilyFeet {
     listed_ = query_.candidates(c_parent, parent_foot, grid_.circumradius(level_ - 1), detail::kMaxBlockCandidates,
                                 list_);
     lattice_.begin(grid_.origin, grid_.edge(level_), parent_);
-    auto closest = [this](const Vec3& p) { return this->closest(p); };
+    auto foot_of = [this](const Vec3& p) { return closest(p); };
     for (int child = 0; child < 8; ++child) {
       centre[child] = closest(grid_.center(level_, family[child].voxel));
       tested[child] = takes_spread_test(grid_, level_, family[child], centre[child], options_) ? 1 : 0;
@@ -181,7 +181,7 @@ class FamilyFeet {
       if (!tested[child]) continue;
       // Where a point may be salient by radius alone, the flux threshold's object angle.
       const bool small_radius = centre[child].distance + grid_.circumradius(level_) < salience_.min_radius;
-      spread[child] = lattice_.spread(child, small_radius ? spread_cos_ : flux_spread_cos_, closest) ? 1 : 0;
+      spread[child] = lattice_.spread(child, small_radius ? spread_cos_ : flux_spread_cos_, foot_of) ? 1 : 0;
     }
   }
 

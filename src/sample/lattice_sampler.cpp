@@ -246,7 +246,7 @@ class BlockSampler {
       // A centre is rho from c_B: its ray may reach 2 rho and stay in the list's ball.
       shoot(c, cc, 2.0 * rho_, lattice_key(2 * v[0] + 1, 2 * v[1] + 1, 2 * v[2] + 1), counts, hits);
       for (int corner = 0; corner < 8; ++corner) {
-        const int index = corner_index(child, corner);
+        const int index = family_corner_index(child, corner);
         if (shot_[static_cast<size_t>(index)]) continue;
         shot_[static_cast<size_t>(index)] = true;
         const ClosestPoint& cp = corner_foot(index);
@@ -262,8 +262,6 @@ class BlockSampler {
   static VoxelIndex child_of(const VoxelIndex& b, int child) {
     return {2 * b[0] + (child >> 2), 2 * b[1] + ((child >> 1) & 1), 2 * b[2] + (child & 1)};
   }
-  // The block's 27 lattice points (family_corner_index).
-  static int corner_index(int child, int corner) { return family_corner_index(child, corner); }
   ClosestPoint closest(const Vec3& p) {
     if (listed_) return query_.closest_point(p, list_);
     const ClosestPoint cp = query_.closest_point(p, hint_);
