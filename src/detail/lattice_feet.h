@@ -42,8 +42,8 @@ inline int family_corner_index(int child, int corner) {
 }
 
 // The feet of a family's 27 lattice points (family_corner_index), each computed once, by
-// the owner's closest-point function (over its list or the BVH): the lattice sampler's
-// blocks and the octree's families.
+// the owner's closest-point function closest(position, lattice point) (over its list or
+// the BVH): the lattice sampler's blocks and the octree's families.
 class FamilyLattice {
  public:
   // A new family: the children of voxel `parent`, at a level of voxel edge `edge`.
@@ -67,7 +67,7 @@ class FamilyLattice {
   const ClosestPoint& foot(int index, Closest&& closest) {
     const auto i = static_cast<size_t>(index);
     if (!known_[i]) {
-      feet_[i] = closest(position(index));
+      feet_[i] = closest(position(index), point(index));
       known_[i] = true;
     }
     return feet_[i];

@@ -173,7 +173,7 @@ class FamilyFeet {
     listed_ = query_.candidates(c_parent, parent_foot, grid_.circumradius(level_ - 1), detail::kMaxBlockCandidates,
                                 list_);
     lattice_.begin(grid_.origin, grid_.edge(level_), parent_);
-    auto foot_of = [this](const Vec3& p) { return closest(p); };
+    auto foot_of = [this](const Vec3& p, const VoxelIndex&) { return closest(p); };
     for (int child = 0; child < 8; ++child) {
       centre[child] = closest(grid_.center(level_, family[child].voxel));
       tested[child] = takes_spread_test(grid_, level_, family[child], centre[child], options_) ? 1 : 0;

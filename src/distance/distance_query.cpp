@@ -188,21 +188,25 @@ constexpr size_t kPendingGroups = 16;
 constexpr size_t kPending = kPendingGroups * detail::kLanes;
 
 struct RangeSearch {
+  // The scratch arrays stay uninitialised: zeroing their 9.5 KB cost each list more than
+  // its bookkeeping.
+  RangeSearch(const DistanceQuery::Impl* search_impl, const Vec3& centre, size_t max)
+      : impl(search_impl), c(centre), max_count(max) {}
   const DistanceQuery::Impl* impl;
   Vec3 c;
-  double radius2;
+  double radius2 = 0.0;
   size_t max_count;
-  std::vector<std::pair<double, int32_t>>* out;  // (distance, triangle)
-  bool overflow;
+  std::vector<std::pair<double, int32_t>>* out = nullptr;  // (distance, triangle)
+  bool overflow = false;
   // The witness test of candidates(c, c_foot, reach): off when reach < 0.
   Vec3 witness;            // s = B(c)
   double witness_d2 = 0;   // (D(c) + margin)^2
   double reach = -1.0;     // delta + margin
   // Triangles reported and not yet tested, and the lanes they are tested in.
-  std::array<int32_t, kPending> pending{};
+  std::array<int32_t, kPending> pending;
   size_t pending_count = 0;
-  std::array<double, kPendingGroups * detail::kGroupDoubles> lanes{};
-  std::array<double, kPending> d2{};
+  std::array<double, kPendingGroups * detail::kGroupDoubles> lanes;
+  std::array<double, kPending> d2;
 };
 
 // Whether triangle t, at distance d from c, may hold B(q) for some |q - c| <= delta, by
@@ -635,6 +639,19 @@ ClosestPoint DistanceQuery::closest_point(const Vec3& p, const CandidateSet& can
   return cp;
 }
 
+ClosestPoint DistanceQuery::closest_point_on(const Vec3& p, int32_t triangle) const {
+  ClosestPoint cp;
+  if (triangle < 0) return cp;
+  const Impl& m = *impl_;
+  const TrianglePoint tp = m.closest_on(triangle, p);
+  cp.point = tp.point;
+  // The scans' sqrt of the lanes' squared distance, which is this one bit for bit.
+  cp.distance = std::sqrt(squared_norm(tp.point - p));
+  cp.triangle = triangle;
+  m.finish(p, tp, cp);
+  return cp;
+}
+
 std::vector<ClosestPoint> DistanceQuery::closest_points(const std::vector<Vec3>& points) const {
   std::vector<ClosestPoint> out(points.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 256),
@@ -645,14 +662,14 @@ std::vector<ClosestPoint> DistanceQuery::closest_points(const std::vector<Vec3>&
 }
 
 bool DistanceQuery::candidates(const Vec3& c, double radius, size_t max_count, CandidateSet& out) const {
-  RangeSearch search{impl_.get(), c, 0.0, max_count, nullptr, false, Vec3{}, 0.0, -1.0};
+  RangeSearch search(impl_.get(), c, max_count);
   return range_candidates(search, radius, out);
 }
 
 bool DistanceQuery::candidates(const Vec3& c, const ClosestPoint& c_foot, double reach, size_t max_count,
                                CandidateSet& out) const {
   const double margin = impl_->cull_margin;
-  RangeSearch search{impl_.get(), c, 0.0, max_count, nullptr, false, Vec3{}, 0.0, -1.0};
+  RangeSearch search(impl_.get(), c, max_count);
   search.witness = c_foot.point;
   search.witness_d2 = (c_foot.distance + margin) * (c_foot.distance + margin);
   search.reach = reach + margin;

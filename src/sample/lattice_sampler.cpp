@@ -29,10 +29,15 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <memory>
+#include <thread>
 
 #include "detail/candidate_cap.h"
+#include "detail/concurrent_key_map.h"
 #include "detail/lattice_feet.h"
 #include "medial/detect/detect_medial_voxels.h"
 
@@ -142,14 +147,63 @@ std::optional<Candidate> ray_cut_point(const DistanceQuery& query, const Vec3& p
   return certify(rr, options, tol, rej);
 }
 
+// The lattice points of a batch of blocks, shared by the 1 to 8 blocks that hold each
+// (2.3x on average at 256): each point's foot is computed once and its ray shot once.
+// Both depend on the point alone (a foot is exact over any list that covers it; a corner's
+// ray reaches rho, inside every holding block's ball), so the outcome is the same whichever
+// block does the work, and so are the counts.
+class SharedLattice {
+ public:
+  // Room for `max_points` distinct points until the next reset.
+  void reset(size_t max_points) { points_.reset(max_points); }
+
+  // B(p) at lattice point `key` (position p): `closest(p)` for the first caller, the
+  // others rebuild it from its triangle (DistanceQuery::closest_point_on), waiting for it
+  // if the first caller is still at work (a few microseconds).
+  template <typename Closest>
+  ClosestPoint foot(uint64_t key, const Vec3& p, const DistanceQuery& query, Closest&& closest) {
+    Point& point = points_[key];
+    if (point.foot_taken.exchange(1, std::memory_order_relaxed) == 0) {
+      const ClosestPoint cp = closest(p);
+      point.triangle.store(cp.triangle, std::memory_order_release);
+      return cp;
+    }
+    int32_t triangle = point.triangle.load(std::memory_order_acquire);
+    while (triangle == kUnknown) {
+      std::this_thread::yield();
+      triangle = point.triangle.load(std::memory_order_acquire);
+    }
+    return query.closest_point_on(p, triangle);
+  }
+
+  // True for the first caller: it shoots the point's ray.
+  bool claim_ray(uint64_t key) { return points_[key].shot.exchange(1, std::memory_order_relaxed) == 0; }
+
+ private:
+  static constexpr int32_t kUnknown = std::numeric_limits<int32_t>::min();
+  struct Point {
+    std::atomic<int32_t> triangle;    // of the foot, once known
+    std::atomic<uint8_t> foot_taken;  // some block computes the foot
+    std::atomic<uint8_t> shot;        // some block shoots the ray
+    void clear() {
+      triangle.store(kUnknown, std::memory_order_relaxed);
+      foot_taken.store(0, std::memory_order_relaxed);
+      shot.store(0, std::memory_order_relaxed);
+    }
+  };
+  ConcurrentKeyMap<Point> points_;
+};
+
 class BlockSampler {
  public:
+  // `shared`: the lattice points of the batch of blocks.
   BlockSampler(const DistanceQuery& query, const VoxelGrid& grid, const MedialPointsOptions& options,
-               const Tolerances& tolerances)
+               const Tolerances& tolerances, SharedLattice& shared)
       : query_(query),
         grid_(grid),
         options_(options),
         tol_(tolerances),
+        shared_(shared),
         rho_(grid.circumradius(grid.finest_level)),
         spread_cos_(std::cos(options.detect.corner_spread_rel_angle * 2.0 * options.min_object_angle)),
         flux_spread_cos_(std::cos(options.detect.corner_spread_rel_angle * 2.0 *
@@ -249,10 +303,9 @@ class BlockSampler {
         const int index = family_corner_index(child, corner);
         if (shot_[static_cast<size_t>(index)]) continue;
         shot_[static_cast<size_t>(index)] = true;
-        const ClosestPoint& cp = corner_foot(index);
-        const VoxelIndex g = lattice_.point(index);
-        shoot(lattice_.position(index), cp, rho_, lattice_key(2 * int64_t{g[0]}, 2 * int64_t{g[1]}, 2 * int64_t{g[2]}),
-              counts, hits);
+        const uint64_t key = corner_key(lattice_.point(index));
+        if (!shared_.claim_ray(key)) continue;  // another block of the batch shot it
+        shoot(lattice_.position(index), corner_foot(index), rho_, key, counts, hits);
       }
     }
     return out;
@@ -269,13 +322,22 @@ class BlockSampler {
     return cp;
   }
 
+  static uint64_t corner_key(const VoxelIndex& g) {
+    return lattice_key(2 * int64_t{g[0]}, 2 * int64_t{g[1]}, 2 * int64_t{g[2]});
+  }
+
+  // B(p) at lattice point g, shared with the batch's other blocks.
+  ClosestPoint shared_foot(const Vec3& p, const VoxelIndex& g) {
+    return shared_.foot(corner_key(g), p, query_, [this](const Vec3& x) { return closest(x); });
+  }
+
   const ClosestPoint& corner_foot(int index) {
-    return lattice_.foot(index, [this](const Vec3& p) { return closest(p); });
+    return lattice_.foot(index, [this](const Vec3& p, const VoxelIndex& g) { return shared_foot(p, g); });
   }
 
   // The corner spread test of detect_medial_voxels (DetectOptions::corner_spread_rel_angle).
   bool spread(int child, double max_cos) {
-    return lattice_.spread(child, max_cos, [this](const Vec3& p) { return closest(p); });
+    return lattice_.spread(child, max_cos, [this](const Vec3& p, const VoxelIndex& g) { return shared_foot(p, g); });
   }
 
   // SalienceBounds' prune for the child's ball (c, rho): its spec 2.3 list is within the
@@ -320,6 +382,7 @@ class BlockSampler {
   const VoxelGrid& grid_;
   const MedialPointsOptions& options_;
   const Tolerances& tol_;
+  SharedLattice& shared_;
   const double rho_;
   const double spread_cos_;       // cos of the spread angle for min_object_angle
   const double flux_spread_cos_;  // ... for the final flux threshold's object angle
@@ -516,10 +579,17 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
   };
   tbb::enumerable_thread_specific<Totals> totals;
   tbb::enumerable_thread_specific<std::vector<Hit>> local_hits;
-  for (size_t begin = 0; begin < blocks; begin += kBatch) {  // batches only for the progress line
+  // Shared per batch: a point shared with a block of the next batch is done twice, the same
+  // in every run, and the table stays small.
+  SharedLattice shared;
+  for (size_t begin = 0; begin < blocks; begin += kBatch) {  // batches for the progress line and the claims
     const size_t end = std::min(blocks, begin + kBatch);
+    const size_t searched = static_cast<size_t>(
+        std::count(detect.block_search.begin() + static_cast<std::ptrdiff_t>(begin),
+                   detect.block_search.begin() + static_cast<std::ptrdiff_t>(end), uint8_t{1}));
+    shared.reset(27 * searched);
     tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 4), [&](const tbb::blocked_range<size_t>& r) {
-      BlockSampler sampler(query, grid, options, tolerances);
+      BlockSampler sampler(query, grid, options, tolerances, shared);
       SampleCounts& local = counts.local();
       Totals& t = totals.local();
       std::vector<Hit>& hits = local_hits.local();

@@ -88,6 +88,36 @@ TEST(DistanceQuery, ReportsTheClosestFeature) {
   EXPECT_DOUBLE_EQ(centre.distance, 0.75);
 }
 
+// closest_point_on() rebuilds a closest point from its triangle bit for bit (the lattice
+// sampler shares feet between blocks that way), on random points and on points whose foot
+// is an edge or a vertex, where the inside test takes the pseudo-normal path.
+TEST(DistanceQuery, ClosestPointOnRebuildsTheClosestPointBitForBit) {
+  for (const Shape& shape : shapes()) {
+    const DistanceQuery query(shape.mesh);
+    std::vector<Vec3> pts = random_points(query.bbox(), 2000, 17);
+    for (const auto& tri : shape.mesh.triangles) {
+      const Vec3& a = shape.mesh.vertices[static_cast<size_t>(tri[0])];
+      const Vec3& b = shape.mesh.vertices[static_cast<size_t>(tri[1])];
+      pts.push_back(a * 1.1);                // outside, near a vertex
+      pts.push_back((a + b) * 0.5 * 0.97);   // near an edge's midpoint, mostly inside
+    }
+    size_t features[3] = {0, 0, 0};
+    for (const Vec3& p : pts) {
+      const ClosestPoint cp = query.closest_point(p);
+      const ClosestPoint again = query.closest_point_on(p, cp.triangle);
+      ASSERT_EQ(again.point, cp.point) << shape.name;
+      ASSERT_EQ(again.distance, cp.distance) << shape.name;  // == on doubles: bit for bit
+      ASSERT_EQ(again.triangle, cp.triangle) << shape.name;
+      ASSERT_EQ(again.feature, cp.feature) << shape.name;
+      ASSERT_EQ(again.feature_vertices, cp.feature_vertices) << shape.name;
+      ASSERT_EQ(again.inside, cp.inside) << shape.name;
+      ++features[static_cast<size_t>(cp.feature)];
+    }
+    // Every kind of foot was rebuilt (vertex, edge and face feet all occur).
+    for (const size_t n : features) EXPECT_GT(n, 0u) << shape.name;
+  }
+}
+
 // Spec 2.3: the candidate set of a ball holds the closest triangle of each of its points.
 TEST(DistanceQuery, CandidateSetsOfABallGiveExactClosestPoints) {
   for (const Shape& shape : shapes()) {

@@ -77,6 +77,11 @@ class DistanceQuery {
   // query's, the paper's "temporal coherence"): its distance starts the search radius.
   ClosestPoint closest_point(const Vec3& p, int32_t hint_triangle) const;
 
+  // B(p) again, from the triangle an earlier closest_point(p) returned: bit for bit that
+  // result, for the price of one point-triangle test (and the inside test). Unchecked
+  // precondition: `triangle` attains D(p) with the lowest index, as closest_point's does.
+  ClosestPoint closest_point_on(const Vec3& p, int32_t triangle) const;
+
   // B(p) over the candidate set only, nearest candidates first, stopping once
   // d(c, f) - |p - c| exceeds the best distance (no later triangle can be closer).
   // Unchecked precondition: the set contains a closest triangle of p, which spec 2.3

@@ -1,0 +1,66 @@
+// Internal: a fixed-capacity map from 64-bit keys to per-key state that threads reach
+// concurrently, so that work shared by neighbouring tasks (a lattice point on the face of
+// two blocks) is done by one of them. Which thread reaches a key first varies from run to
+// run; the set of keys does not, so work whose result depends only on the key stays
+// deterministic. Key and state share a slot: one cache line visit per access.
+#pragma once
+
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+
+namespace medial::detail {
+
+// Value: default-constructible, with clear() (not thread-safe) and thread-safe members.
+template <typename Value>
+class ConcurrentKeyMap {
+ public:
+  // Empties the map, with room for `max_keys` distinct keys (open addressing at load
+  // factor 1/2 at most). Not thread-safe.
+  void reset(size_t max_keys) {
+    size_t capacity = 16;
+    while (capacity < 2 * max_keys) capacity *= 2;
+    if (capacity != capacity_) {
+      slots_ = std::make_unique<Slot[]>(capacity);
+      capacity_ = capacity;
+    }
+    for (size_t i = 0; i < capacity_; ++i) {
+      slots_[i].key.store(0, std::memory_order_relaxed);
+      slots_[i].value.clear();
+    }
+  }
+
+  // The key's state, inserted cleared on first use. At most max_keys distinct keys between
+  // resets; key ~0 is reserved.
+  Value& operator[](uint64_t key) {
+    const uint64_t stored = key + 1;  // 0 marks an empty slot
+    const size_t mask = capacity_ - 1;
+    for (size_t i = static_cast<size_t>(mix(key)) & mask;; i = (i + 1) & mask) {
+      uint64_t seen = slots_[i].key.load(std::memory_order_relaxed);
+      // On failure the exchange loads the key another thread stored first.
+      if (seen == 0 && slots_[i].key.compare_exchange_strong(seen, stored, std::memory_order_relaxed)) {
+        return slots_[i].value;
+      }
+      if (seen == stored) return slots_[i].value;
+    }
+  }
+
+ private:
+  struct Slot {
+    std::atomic<uint64_t> key;
+    Value value;
+  };
+
+  // splitmix64's finaliser: neighbouring lattice keys differ in few bits.
+  static uint64_t mix(uint64_t x) {
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+    return x ^ (x >> 31);
+  }
+
+  std::unique_ptr<Slot[]> slots_;
+  size_t capacity_ = 0;
+};
+
+}  // namespace medial::detail
