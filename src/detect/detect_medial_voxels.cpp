@@ -20,6 +20,7 @@
 #include "medial/distance/distance_query.h"
 #include "detail/candidate_cap.h"
 #include "detail/lattice_feet.h"
+#include "detail/shared_lattice.h"
 #include "medial/errors.h"
 
 namespace medial {
@@ -149,12 +150,15 @@ bool takes_spread_test(const VoxelGrid& grid, int32_t level, const Task& task, c
 // ball, so one candidate list for it answers the level's closest points there: one BVH query
 // and one range query for the family, instead of a BVH query per centre and per corner.
 // Exact either way (the list holds every triangle attaining D at those points), so the
-// results are those of the BVH.
+// results are those of the BVH. Corners on a family's faces are shared with the
+// neighbouring families of the batch (`shared`).
 class FamilyFeet {
  public:
   FamilyFeet(const DistanceQuery& query, const VoxelGrid& grid, int32_t level, const DetectOptions& options,
-             const SalienceBounds& salience, double spread_angle, double flux_spread_angle)
+             const SalienceBounds& salience, double spread_angle, double flux_spread_angle,
+             detail::SharedLattice& shared)
       : query_(query),
+        shared_(shared),
         grid_(grid),
         level_(level),
         options_(options),
@@ -173,7 +177,9 @@ class FamilyFeet {
     listed_ = query_.candidates(c_parent, parent_foot, grid_.circumradius(level_ - 1), detail::kMaxBlockCandidates,
                                 list_);
     lattice_.begin(grid_.origin, grid_.edge(level_), parent_);
-    auto foot_of = [this](const Vec3& p, const VoxelIndex&) { return closest(p); };
+    auto foot_of = [this](const Vec3& p, const VoxelIndex& g) {
+      return shared_.foot(detail::voxel_key(g[0], g[1], g[2]), p, query_, [this](const Vec3& x) { return closest(x); });
+    };
     for (int child = 0; child < 8; ++child) {
       centre[child] = closest(grid_.center(level_, family[child].voxel));
       tested[child] = takes_spread_test(grid_, level_, family[child], centre[child], options_) ? 1 : 0;
@@ -193,6 +199,7 @@ class FamilyFeet {
   }
 
   const DistanceQuery& query_;
+  detail::SharedLattice& shared_;
   const VoxelGrid& grid_;
   const int32_t level_;
   const DetectOptions& options_;
@@ -323,6 +330,7 @@ DetectResult detect_to_level(const DistanceQuery& query, const VoxelGrid& grid, 
     mean_triangle_area /= static_cast<double>(mesh.triangles.size());
   }
 
+  detail::SharedLattice shared_corners;  // the families' corners, per batch
   const int32_t first_level = std::min(options.start_level, grid.finest_level);
   std::vector<Task> current;
   {
@@ -361,8 +369,9 @@ DetectResult detect_to_level(const DistanceQuery& query, const VoxelGrid& grid, 
       // B(c) of every centre and the corner spread test where it applies, then the rest of
       // the evaluation.
       if (families) {
+        shared_corners.reset(27 * (end - begin) / 8);
         tbb::parallel_for(tbb::blocked_range<size_t>(begin / 8, end / 8, 2), [&](const tbb::blocked_range<size_t>& r) {
-          FamilyFeet feet(query, grid, level, options, salience, spread_angle, flux_spread_angle);
+          FamilyFeet feet(query, grid, level, options, salience, spread_angle, flux_spread_angle, shared_corners);
           for (size_t f = r.begin(); f != r.end(); ++f) {
             const size_t n = 8 * f - begin;
             feet.examine(&current[8 * f], &centre[n], &spread_tested[n], &spread[n]);

@@ -29,16 +29,12 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <limits>
-#include <memory>
-#include <thread>
 
 #include "detail/candidate_cap.h"
-#include "detail/concurrent_key_map.h"
 #include "detail/lattice_feet.h"
+#include "detail/shared_lattice.h"
 #include "medial/detect/detect_medial_voxels.h"
 
 namespace medial::detail {
@@ -146,53 +142,6 @@ std::optional<Candidate> ray_cut_point(const DistanceQuery& query, const Vec3& p
   ++counts.retractions;
   return certify(rr, options, tol, rej);
 }
-
-// The lattice points of a batch of blocks, shared by the 1 to 8 blocks that hold each
-// (2.3x on average at 256): each point's foot is computed once and its ray shot once.
-// Both depend on the point alone (a foot is exact over any list that covers it; a corner's
-// ray reaches rho, inside every holding block's ball), so the outcome is the same whichever
-// block does the work, and so are the counts.
-class SharedLattice {
- public:
-  // Room for `max_points` distinct points until the next reset.
-  void reset(size_t max_points) { points_.reset(max_points); }
-
-  // B(p) at lattice point `key` (position p): `closest(p)` for the first caller, the
-  // others rebuild it from its triangle (DistanceQuery::closest_point_on), waiting for it
-  // if the first caller is still at work (a few microseconds).
-  template <typename Closest>
-  ClosestPoint foot(uint64_t key, const Vec3& p, const DistanceQuery& query, Closest&& closest) {
-    Point& point = points_[key];
-    if (point.foot_taken.exchange(1, std::memory_order_relaxed) == 0) {
-      const ClosestPoint cp = closest(p);
-      point.triangle.store(cp.triangle, std::memory_order_release);
-      return cp;
-    }
-    int32_t triangle = point.triangle.load(std::memory_order_acquire);
-    while (triangle == kUnknown) {
-      std::this_thread::yield();
-      triangle = point.triangle.load(std::memory_order_acquire);
-    }
-    return query.closest_point_on(p, triangle);
-  }
-
-  // True for the first caller: it shoots the point's ray.
-  bool claim_ray(uint64_t key) { return points_[key].shot.exchange(1, std::memory_order_relaxed) == 0; }
-
- private:
-  static constexpr int32_t kUnknown = std::numeric_limits<int32_t>::min();
-  struct Point {
-    std::atomic<int32_t> triangle;    // of the foot, once known
-    std::atomic<uint8_t> foot_taken;  // some block computes the foot
-    std::atomic<uint8_t> shot;        // some block shoots the ray
-    void clear() {
-      triangle.store(kUnknown, std::memory_order_relaxed);
-      foot_taken.store(0, std::memory_order_relaxed);
-      shot.store(0, std::memory_order_relaxed);
-    }
-  };
-  ConcurrentKeyMap<Point> points_;
-};
 
 class BlockSampler {
  public:
@@ -411,11 +360,11 @@ class HoleFiller {
   // finest). Every point fill() queries for a target v in b is within 3.5 rho of c_B:
   // |c_v - c_B| = rho, |y - c_v| <= rho (the plane meets the cube), the start rho / 2
   // further, and the ray at most rho long.
-  void begin_block(const VoxelIndex& b, SampleCounts& counts) {
+  // `foot`: B(c_B), the octree's (DetectResult::block_feet).
+  void begin_block(const VoxelIndex& b, const ClosestPoint& foot, SampleCounts& counts) {
     const Vec3 cb = grid_.center(grid_.finest_level - 1, b);
-    const ClosestPoint cbf = query_.closest_point(cb, hint_);
-    hint_ = cbf.triangle;
-    listed_ = query_.candidates(cb, cbf, 3.5 * rho_, kMaxBlockCandidates, list_);
+    hint_ = foot.triangle;
+    listed_ = query_.candidates(cb, foot, 3.5 * rho_, kMaxBlockCandidates, list_);
     if (!listed_) ++counts.list_overflows;
   }
 
@@ -473,10 +422,12 @@ Vec3 spoke_normal(const Vec3& ua, const Vec3& ub) {
 
 // Adds points to empty voxels next to existing ones (HoleFiller), kFillPasses times.
 // `sampled`: the voxels the blocks sampled (sorted); only they are filled, since a voxel that
-// the spread test rejected holds no salient sheet by the same test.
-void fill_holes(const DistanceQuery& query, const VoxelGrid& grid, const MedialPointsOptions& options,
+// the spread test rejected holds no salient sheet by the same test. `detect`: the blocks
+// (sorted), whose centres' feet start the fill's lists.
+void fill_holes(const DistanceQuery& query, const DetectResult& detect, const MedialPointsOptions& options,
                 const Tolerances& tolerances, const std::vector<VoxelIndex>& sampled, MedialPoints& pts,
                 SampleCounts& counts, int64_t& filled) {
+  const VoxelGrid& grid = detect.grid;
   const int32_t n_side = int32_t{1} << grid.finest_level;
   const double half = 0.5 * grid.voxel_size;
   for (int pass = 0; pass < kFillPasses; ++pass) {
@@ -529,7 +480,11 @@ void fill_holes(const DistanceQuery& query, const VoxelGrid& grid, const MedialP
       HoleFiller filler(query, grid, options, tolerances);
       SampleCounts& local = local_counts.local();
       for (size_t g = r.begin(); g != r.end(); ++g) {
-        filler.begin_block(block_of(targets[order[group_begin[g]]].first), local);
+        // A sampled voxel's block is one of detect.blocks.
+        const VoxelIndex block = block_of(targets[order[group_begin[g]]].first);
+        const auto at = std::lower_bound(detect.blocks.begin(), detect.blocks.end(), block);
+        if (at == detect.blocks.end() || *at != block) throw NumericalError("fill target outside the blocks (a bug)");
+        filler.begin_block(block, detect.block_feet[static_cast<size_t>(at - detect.blocks.begin())], local);
         for (size_t k = group_begin[g]; k < group_begin[g + 1]; ++k) {
           const size_t t = order[k];
           const uint32_t n = targets[t].second;
@@ -670,7 +625,7 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
   for (size_t k = 0; k < n_flagged; ++k) {
     if (sampled_flag[k]) sampled.push_back(detect.finest[k]);
   }
-  fill_holes(query, grid, options, tolerances, sampled, pts, counts.local(), result.filled_voxels);
+  fill_holes(query, detect, options, tolerances, sampled, pts, counts.local(), result.filled_voxels);
   result.queries.fill = query_counts() - q_fill;
   result.times.fill_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_fill).count();
   // Sampled voxels that kept no point (a point may also land in a voxel not flagged).

@@ -1,0 +1,62 @@
+// Internal: lattice points shared by the tasks of a batch that hold them (a block's 27
+// lattice points are shared with up to 7 neighbouring blocks, an octree family's with its
+// neighbouring families; about 2.3x each on average at 256): each point's foot is computed
+// once, and its ray shot once. Both depend on the point alone (a foot is exact over any
+// candidate list that covers it; a lattice ray stays inside every holding block's ball),
+// so the outcome is the same whichever task does the work, and so are the counts.
+#pragma once
+
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <thread>
+
+#include "detail/concurrent_key_map.h"
+#include "medial/distance/distance_query.h"
+
+namespace medial::detail {
+
+class SharedLattice {
+ public:
+  // Room for `max_points` distinct points until the next reset.
+  void reset(size_t max_points) { points_.reset(max_points); }
+
+  // B(p) at lattice point `key` (position p): `closest(p)` for the first caller, the
+  // others rebuild it from its triangle (DistanceQuery::closest_point_on), waiting for it
+  // if the first caller is still at work (a few microseconds).
+  template <typename Closest>
+  ClosestPoint foot(uint64_t key, const Vec3& p, const DistanceQuery& query, Closest&& closest) {
+    Point& point = points_[key];
+    if (point.foot_taken.exchange(1, std::memory_order_relaxed) == 0) {
+      const ClosestPoint cp = closest(p);
+      point.triangle.store(cp.triangle, std::memory_order_release);
+      return cp;
+    }
+    int32_t triangle = point.triangle.load(std::memory_order_acquire);
+    while (triangle == kUnknown) {
+      std::this_thread::yield();
+      triangle = point.triangle.load(std::memory_order_acquire);
+    }
+    return query.closest_point_on(p, triangle);
+  }
+
+  // True for the first caller: it shoots the point's ray.
+  bool claim_ray(uint64_t key) { return points_[key].shot.exchange(1, std::memory_order_relaxed) == 0; }
+
+ private:
+  static constexpr int32_t kUnknown = std::numeric_limits<int32_t>::min();
+  struct Point {
+    std::atomic<int32_t> triangle;    // of the foot, once known
+    std::atomic<uint8_t> foot_taken;  // some block computes the foot
+    std::atomic<uint8_t> shot;        // some block shoots the ray
+    void clear() {
+      triangle.store(kUnknown, std::memory_order_relaxed);
+      foot_taken.store(0, std::memory_order_relaxed);
+      shot.store(0, std::memory_order_relaxed);
+    }
+  };
+  ConcurrentKeyMap<Point> points_;
+};
+
+}  // namespace medial::detail
