@@ -19,11 +19,34 @@ class PointBuckets {
  public:
   PointBuckets(const MedialPoints& points, int32_t bucket)
       : bucket_(bucket), index_(points.size(), [&](size_t n) { return cell(points.voxel[n]); }) {}
-  // Calls visit(n) for every point in the 27 buckets around voxel v, in a fixed order.
+  // Calls visit(n), in a fixed order, for every point in the 27 buckets around voxel v
+  // that may lie within `reach` voxel edges of a point of v: a bucket whose box is farther
+  // from v's cube holds none, and is skipped. The loops below reject such points anyway,
+  // so skipping them keeps every sum's order, and the bytes; the 27 buckets' cube has
+  // about 4x the area of the reach's disk on a sheet.
   template <typename Visit>
-  void for_each_near(const VoxelIndex& v, Visit&& visit) const {
+  void for_each_near(const VoxelIndex& v, double reach, Visit&& visit) const {
     const std::array<int64_t, 3> c = cell(v);
-    index_.for_each_around(c[0], c[1], c[2], visit);
+    const double reach2 = (reach + 0.01) * (reach + 0.01);  // 0.01: rounding of voxel bounds
+    // Gap along an axis between v's cube [v, v + 1) and bucket c + d: buckets hold voxels
+    // [c bucket, (c + 1) bucket).
+    auto gap = [&](int axis, int64_t d) -> double {
+      const auto a = static_cast<size_t>(axis);
+      if (d < 0) return static_cast<double>(v[a] - c[a] * bucket_);
+      if (d > 0) return static_cast<double>((c[a] + 1) * bucket_ - v[a] - 1);
+      return 0.0;
+    };
+    for (int64_t di = -1; di <= 1; ++di) {
+      const double gi = gap(0, di);
+      for (int64_t dj = -1; dj <= 1; ++dj) {
+        const double gj = gap(1, dj);
+        for (int64_t dk = -1; dk <= 1; ++dk) {
+          const double gk = gap(2, dk);
+          if (gi * gi + gj * gj + gk * gk > reach2) continue;
+          index_.for_each_in(c[0] + di, c[1] + dj, c[2] + dk, visit);
+        }
+      }
+    }
   }
 
  private:
@@ -136,8 +159,10 @@ MedialCurvature medial_curvature(const MedialPoints& p, const SheetSummary& shee
   // (N . N0 >= 0.5: a sheet folded back on itself is not averaged across) within 3 sigma of
   // `centre`: d = x_n - centre, w = exp(-|d|^2 / 2 sigma^2). Steps 1, 3 and the least-squares
   // fit all average over this neighbourhood.
+  const double weighted_reach = 3.0 * rs.sigma / h;  // voxel edges
   auto for_each_weighted = [&](size_t n0, const Vec3& centre, auto&& visit) {
-    buckets.for_each_near(p.voxel[n0], [&](int32_t n) {
+    // Within 3 sigma of centre, so within 3 sigma + |centre - x0| of x0's voxel.
+    buckets.for_each_near(p.voxel[n0], weighted_reach + distance(centre, p.position[n0]) / h, [&](int32_t n) {
       if (p.sheet[n] != p.sheet[n0] || dot(p.normal[n], p.normal[n0]) < 0.5) return;
       const Vec3 d = p.position[n] - centre;
       const double d2 = dot(d, d);
@@ -199,7 +224,8 @@ MedialCurvature medial_curvature(const MedialPoints& p, const SheetSummary& shee
       int32_t x1 = -1;
       double best = INFINITY, d1 = 0.0;
       Vec3 t1;
-      buckets.for_each_near(p.voxel[n0], [&](int32_t n) {
+      // |normal part| <= delta / 2 and tangential length <= 1.5 delta: within 1.6 delta.
+      buckets.for_each_near(p.voxel[n0], 1.6 * rs.delta / h, [&](int32_t n) {
         if (p.sheet[n] != p.sheet[n0] || static_cast<size_t>(n) == n0) return;
         if (std::abs(dot(p.normal[n], N)) < rs.cos_normal) return;
         const Vec3 d = p.position[n] - x0;
