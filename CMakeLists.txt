@@ -71,6 +71,9 @@ set_target_properties(medial PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # contracted, and the same bytes on every machine need the same rounding.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(medial PRIVATE -ffp-contract=off)
+  # Square roots without errno in the kernels: the same correctly rounded result, and no
+  # library call on the lanes' path.
+  set_source_files_properties(src/distance/triangle_lanes.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 endif()
 medial_set_warnings(medial)
 

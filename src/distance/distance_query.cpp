@@ -188,57 +188,46 @@ constexpr size_t kPendingGroups = 16;
 constexpr size_t kPending = kPendingGroups * detail::kLanes;
 
 struct RangeSearch {
-  // The scratch arrays stay uninitialised: zeroing their 9.5 KB cost each list more than
+  // The scratch arrays stay uninitialised: zeroing their 10 KB cost each list more than
   // its bookkeeping.
   RangeSearch(const DistanceQuery::Impl* search_impl, const Vec3& centre, size_t max)
       : impl(search_impl), c(centre), max_count(max) {}
   const DistanceQuery::Impl* impl;
   Vec3 c;
-  double radius2 = 0.0;
   size_t max_count;
   std::vector<std::pair<double, int32_t>>* out = nullptr;  // (distance, triangle)
   bool overflow = false;
-  // The witness test of candidates(c, c_foot, reach): off when reach < 0.
-  Vec3 witness;            // s = B(c)
-  double witness_d2 = 0;   // (D(c) + margin)^2
-  double reach = -1.0;     // delta + margin
-  // Triangles reported and not yet tested, and the lanes they are tested in.
+  // The radius (squared, with the rounding margin) and, for candidates(c, c_foot, reach),
+  // the witness test: s = B(c), witness_d2 = (D(c) + margin)^2, reach = delta + margin.
+  detail::RangeTest test;
+  // Triangles reported and not yet tested, the lanes they are tested in, and the results.
   std::array<int32_t, kPending> pending;
   size_t pending_count = 0;
   std::array<double, kPendingGroups * detail::kGroupDoubles> lanes;
-  std::array<double, kPending> d2;
+  std::array<double, kPending> d;
+  std::array<int64_t, kPending> pass;
 };
 
-// Whether triangle t, at distance d from c, may hold B(q) for some |q - c| <= delta, by
-// the witness s = B(c): B(q) = y needs |q - y| <= |q - s|, and with q = c + u that is
-// |c - y|^2 - |c - s|^2 <= 2 u.(y - s) <= 2 delta |y - s| <= 2 delta max_vertex |v - s|.
-bool may_hold_foot(const RangeSearch& search, int32_t t, double d) {
-  if (search.reach < 0.0) return true;
-  const DistanceQuery::Impl& impl = *search.impl;
-  // max_v |v - s|: sqrt is monotonic, so the root of the largest square is the largest root.
-  const detail::TriangleRows& rows = impl.rows[static_cast<size_t>(t)];
-  double far2 = 0.0;
-  for (size_t i = 0; i < 3; ++i) {
-    far2 = std::max(far2, squared_norm(Vec3{rows[3 * i], rows[3 * i + 1], rows[3 * i + 2]} - search.witness));
-  }
-  const double far = std::sqrt(far2);
-  const double near = std::max(0.0, d - impl.cull_margin);
-  return near * near - search.witness_d2 <= 2.0 * search.reach * (far + impl.cull_margin);
-}
-
-// Tests the pending triangles (the radius, then the witness) and keeps those that pass;
-// sets `overflow` once more than max_count have.
+// Tests the pending triangles (detail::RangeTest: the radius, then the witness: triangle T
+// at distance d from c may hold B(q) for some |q - c| <= delta only if, with s = B(c),
+// |c - y|^2 - |c - s|^2 <= 2 u.(y - s) <= 2 delta |y - s| <= 2 delta max_vertex |v - s|,
+// since B(q) = y needs |q - y| <= |q - s|, with q = c + u) and keeps those that pass; sets
+// `overflow` once more than max_count have.
 void test_pending(RangeSearch& search) {
   const size_t n = search.pending_count;
   search.pending_count = 0;
   if (n == 0 || search.overflow) return;
-  batch_squared_distances(*search.impl, search.c, search.pending.data(), n, search.lanes.data(), search.d2.data());
+  const size_t groups = (n + detail::kLanes - 1) / detail::kLanes;
+  for (size_t k = 0; k < groups * detail::kLanes; ++k) {
+    const auto t = static_cast<size_t>(search.pending[std::min(k, n - 1)]);
+    detail::set_lane_corners(search.lanes.data() + (k / detail::kLanes) * detail::kGroupDoubles, k % detail::kLanes,
+                             search.impl->rows[t]);
+  }
+  detail::lane_kernels().range_test(search.c, search.test, search.lanes.data(), groups, search.d.data(),
+                                    search.pass.data());
   for (size_t k = 0; k < n; ++k) {
-    if (search.d2[k] > search.radius2) continue;  // radius2 includes the rounding margin
-    const int32_t t = search.pending[k];
-    const double d = std::sqrt(search.d2[k]);
-    if (!may_hold_foot(search, t, d)) continue;
-    search.out->emplace_back(d, t);
+    if (!search.pass[k]) continue;
+    search.out->emplace_back(search.d[k], search.pending[k]);
     if (search.out->size() > search.max_count) {
       search.overflow = true;
       return;
@@ -551,7 +540,7 @@ bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
   // Padded so that points a few ulps outside the ball still find their triangle.
   const double padded = radius + m.cull_margin;
   // With spatial splits Embree may report a triangle twice: count distinct ones.
-  search.radius2 = padded * padded;
+  search.test.radius2 = padded * padded;
   const size_t max_count = search.max_count;
   search.max_count = 2 * max_count + 8;
   search.out = &found;
@@ -670,9 +659,11 @@ bool DistanceQuery::candidates(const Vec3& c, const ClosestPoint& c_foot, double
                                CandidateSet& out) const {
   const double margin = impl_->cull_margin;
   RangeSearch search(impl_.get(), c, max_count);
-  search.witness = c_foot.point;
-  search.witness_d2 = (c_foot.distance + margin) * (c_foot.distance + margin);
-  search.reach = reach + margin;
+  search.test.witness = true;
+  search.test.s = c_foot.point;
+  search.test.witness_d2 = (c_foot.distance + margin) * (c_foot.distance + margin);
+  search.test.reach = reach + margin;
+  search.test.margin = margin;
   return range_candidates(search, c_foot.distance + 2.0 * reach, out);
 }
 

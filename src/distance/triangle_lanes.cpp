@@ -122,6 +122,44 @@ MEDIAL_LANES_INLINE void squared_distances_body(const Vec3& p, const double* lan
   }
 }
 
+MEDIAL_LANES_INLINE Lane lane_max(const Lane a, const Lane b) { return a < b ? b : a; }  // std::max(a, b)
+
+MEDIAL_LANES_INLINE Lane lane_sqrt(const Lane x) {
+  Lane r;
+  for (size_t l = 0; l < kLanes; ++l) r[l] = std::sqrt(x[l]);  // vsqrtpd with AVX2: correctly rounded
+  return r;
+}
+
+// The scalar test was: d2 <= radius2, d = sqrt(d2), and for the witness far2 = the largest
+// squared_norm(v - s) over the corners, near = max(0, d - margin), near^2 - witness_d2 <=
+// (2 reach) (sqrt(far2) + margin): the same operations in the same order, lane by lane.
+MEDIAL_LANES_INLINE void range_test_body(const Vec3& c, const RangeTest& test, const double* lanes,
+                                         size_t group_count, double* out_d, int64_t* out_pass) {
+  const Lane px = broadcast(c.x), py = broadcast(c.y), pz = broadcast(c.z);
+  const Lane sx = broadcast(test.s.x), sy = broadcast(test.s.y), sz = broadcast(test.s.z);
+  const Lane zero = broadcast(0.0);
+  for (size_t g = 0; g < group_count; ++g) {
+    const double* group = lanes + g * kGroupDoubles;
+    const Lane d2 = group_squared_distances(px, py, pz, group);
+    const Lane d = lane_sqrt(d2);
+    LaneMask pass = d2 <= broadcast(test.radius2);
+    if (test.witness) {
+      Lane far2 = zero;
+      for (size_t corner = 0; corner < 3; ++corner) {
+        const Lane dx = load(group + (3 * corner) * kLanes) - sx;
+        const Lane dy = load(group + (3 * corner + 1) * kLanes) - sy;
+        const Lane dz = load(group + (3 * corner + 2) * kLanes) - sz;
+        far2 = lane_max(far2, dx * dx + dy * dy + dz * dz);
+      }
+      const Lane margin = broadcast(test.margin);
+      const Lane near = lane_max(zero, d - margin);
+      pass &= near * near - broadcast(test.witness_d2) <= broadcast(2.0 * test.reach) * (lane_sqrt(far2) + margin);
+    }
+    std::memcpy(out_d + g * kLanes, &d, sizeof d);
+    std::memcpy(out_pass + g * kLanes, &pass, sizeof pass);
+  }
+}
+
 MEDIAL_LANES_INLINE void closest_body(const Vec3& p, const CandidateSet& set, double offset, double margin,
                                       double& best_d2, int32_t& best_t) {
   const Lane px = broadcast(p.x), py = broadcast(p.y), pz = broadcast(p.z);
@@ -175,6 +213,11 @@ bool any_closer_portable(const Vec3& p, const CandidateSet& set, double offset, 
   return any_closer_body(p, set, offset, margin, radius, radius2);
 }
 
+void range_test_portable(const Vec3& c, const RangeTest& test, const double* lanes, size_t group_count, double* out_d,
+                         int64_t* out_pass) {
+  range_test_body(c, test, lanes, group_count, out_d, out_pass);
+}
+
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define MEDIAL_AVX2_LANES 1
 // "avx2" alone: with "fma" the compiler would fuse multiply-adds and round differently.
@@ -190,9 +233,14 @@ __attribute__((target("avx2"))) bool any_closer_avx2(const Vec3& p, const Candid
                                                       double margin, double radius, double radius2) {
   return any_closer_body(p, set, offset, margin, radius, radius2);
 }
+__attribute__((target("avx2"))) void range_test_avx2(const Vec3& c, const RangeTest& test, const double* lanes,
+                                                      size_t group_count, double* out_d, int64_t* out_pass) {
+  range_test_body(c, test, lanes, group_count, out_d, out_pass);
+}
 #endif
 
-const LaneKernels kPortable{squared_distances_portable, closest_portable, any_closer_portable, "portable"};
+const LaneKernels kPortable{squared_distances_portable, closest_portable, any_closer_portable, range_test_portable,
+                            "portable"};
 
 }  // namespace
 
@@ -226,7 +274,7 @@ const LaneKernels& portable_lane_kernels() { return kPortable; }
 
 const LaneKernels& lane_kernels() {
 #ifdef MEDIAL_AVX2_LANES
-  static const LaneKernels kAvx2{squared_distances_avx2, closest_avx2, any_closer_avx2, "avx2"};
+  static const LaneKernels kAvx2{squared_distances_avx2, closest_avx2, any_closer_avx2, range_test_avx2, "avx2"};
   static const bool avx2 = __builtin_cpu_supports("avx2");
   if (avx2) return kAvx2;
 #endif

@@ -42,6 +42,19 @@ void set_lane_corners(double* group, size_t lane, const TriangleRows& rows);
 // minimum and no verdict).
 void pad_lanes(std::vector<double>& lanes, size_t count);
 
+// The candidate-list test of one reported triangle T, at exact distance d from the list's
+// centre c: d^2 <= radius2, and where `witness` is set the witness test of
+// DistanceQuery::candidates(c, c_foot, reach), max(0, d - margin)^2 - witness_d2 <=
+// 2 reach (max_{v of T} |v - s| + margin) with s = B(c).
+struct RangeTest {
+  double radius2 = 0.0;
+  bool witness = false;
+  Vec3 s;
+  double witness_d2 = 0.0;
+  double reach = 0.0;
+  double margin = 0.0;
+};
+
 struct LaneKernels {
   // Squared distances from p to the 4 * group_count triangles of `lanes`, into out.
   void (*squared_distances)(const Vec3& p, const double* lanes, size_t group_count, double* out);
@@ -56,6 +69,10 @@ struct LaneKernels {
   // whose bounds all exceed radius + margin: closer_than's scan.
   bool (*any_closer)(const Vec3& p, const CandidateSet& set, double offset, double margin, double radius,
                      double radius2);
+  // RangeTest for the 4 * group_count triangles of `lanes` (corner rows only) from c: out_d
+  // gets sqrt(d^2), out_pass 1 where the test holds, else 0.
+  void (*range_test)(const Vec3& c, const RangeTest& test, const double* lanes, size_t group_count, double* out_d,
+                     int64_t* out_pass);
   const char* name;  // "avx2" or "portable"
 };
 
