@@ -34,6 +34,59 @@ std::vector<const detail::LaneKernels*> kernels() {
   return {&detail::portable_lane_kernels(), &detail::lane_kernels()};
 }
 
+// The range test of candidate lists (RangeTest), lane by lane, against the scalar test it
+// replaced, bit for bit in d and exactly in the verdict, with thresholds placed at the
+// data's own values so that both verdicts occur and ties are met.
+TEST(TriangleLanes, RangeTestMatchesTheScalarTest) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Triangle> triangles;
+  for (int i = 0; i < 203; ++i) {  // not a multiple of 4: the padded lanes too
+    triangles.push_back({Vec3{u(rng), u(rng), u(rng)}, Vec3{u(rng), u(rng), u(rng)}, Vec3{u(rng), u(rng), u(rng)}});
+  }
+  std::vector<double> lanes;
+  for (size_t i = 0; i < triangles.size(); ++i) {
+    detail::append_lane(lanes, i, detail::triangle_rows(triangles[i].a, triangles[i].b, triangles[i].c, Vec3{}));
+  }
+  detail::pad_lanes(lanes, triangles.size());
+  const size_t groups = lanes.size() / kGroupDoubles;
+  std::vector<double> d(groups * kLanes);
+  std::vector<int64_t> pass(groups * kLanes);
+  size_t passed = 0, failed = 0;
+  for (int j = 0; j < 40; ++j) {
+    const Vec3 c{2.0 * u(rng), 2.0 * u(rng), 2.0 * u(rng)};
+    detail::RangeTest test;
+    test.witness = j % 4 != 0;
+    test.s = c + Vec3{u(rng), u(rng), u(rng)} * 0.5;
+    test.margin = 1e-9;
+    test.reach = 0.05 + 0.2 * (u(rng) + 1.0);
+    // A threshold equal to one triangle's own squared distance: the <= must hold there.
+    test.radius2 = scalar_squared_distance(c, triangles[static_cast<size_t>(j) % triangles.size()]);
+    test.witness_d2 = squared_norm(c - test.s);
+    for (const detail::LaneKernels* k : kernels()) {
+      k->range_test(c, test, lanes.data(), groups, d.data(), pass.data());
+      for (size_t i = 0; i < triangles.size(); ++i) {
+        const double d2 = scalar_squared_distance(c, triangles[i]);
+        const double dist = std::sqrt(d2);
+        bool expected = d2 <= test.radius2;
+        if (expected && test.witness) {
+          double far2 = 0.0;
+          for (const Vec3& v : {triangles[i].a, triangles[i].b, triangles[i].c}) {
+            far2 = std::max(far2, squared_norm(v - test.s));
+          }
+          const double near = std::max(0.0, dist - test.margin);
+          expected = near * near - test.witness_d2 <= 2.0 * test.reach * (std::sqrt(far2) + test.margin);
+        }
+        ASSERT_TRUE(same_bits(d[i], dist)) << k->name << " triangle " << i;
+        ASSERT_EQ(pass[i] != 0, expected) << k->name << " triangle " << i << " query " << j;
+        (expected ? passed : failed) += 1;
+      }
+    }
+  }
+  EXPECT_GT(passed, 1000u);
+  EXPECT_GT(failed, 1000u);
+}
+
 // Random triangles at several scales and offsets, a fifth of them degenerate (a repeated
 // corner, collinear corners, a sliver), with points all around them: every Voronoi
 // region of Ericson's test, and the lanes' discarded divisions by zero, are exercised.
