@@ -550,15 +550,17 @@ bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
   std::sort(found.begin(), found.end());
   found.erase(std::unique(found.begin(), found.end()), found.end());
   if (found.size() > max_count) return false;
-  out.triangles.reserve(found.size());
-  out.distances.reserve(found.size());
-  out.lanes.reserve((found.size() + detail::kLanes - 1) / detail::kLanes * detail::kGroupDoubles);
-  for (const auto& [d, t] : found) {
-    detail::append_lane(out.lanes, out.triangles.size(), m.rows[static_cast<size_t>(t)]);
-    out.distances.push_back(d);
-    out.triangles.push_back(t);
+  const size_t count = found.size();
+  out.triangles.resize(count);
+  out.distances.resize(count);
+  out.lanes.resize((count + detail::kLanes - 1) / detail::kLanes * detail::kGroupDoubles);
+  for (size_t k = 0; k < count; ++k) {
+    out.distances[k] = found[k].first;
+    out.triangles[k] = found[k].second;
+    detail::set_lane(out.lanes.data() + (k / detail::kLanes) * detail::kGroupDoubles, k % detail::kLanes,
+                     m.rows[static_cast<size_t>(found[k].second)]);
   }
-  detail::pad_lanes(out.lanes, out.triangles.size());
+  detail::pad_lanes(out.lanes, count);
   return true;
 }
 

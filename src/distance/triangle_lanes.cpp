@@ -254,11 +254,13 @@ void set_lane_corners(double* group, size_t lane, const TriangleRows& rows) {
   for (size_t row = 0; row < 9; ++row) group[row * kLanes + lane] = rows[row];
 }
 
+void set_lane(double* group, size_t lane, const TriangleRows& rows) {
+  for (size_t row = 0; row < kGroupRows; ++row) group[row * kLanes + lane] = rows[row];
+}
+
 void append_lane(std::vector<double>& lanes, size_t entry, const TriangleRows& rows) {
-  const size_t lane = entry % kLanes;
-  if (lane == 0) lanes.resize(lanes.size() + kGroupDoubles, 0.0);
-  double* g = lanes.data() + (entry / kLanes) * kGroupDoubles;
-  for (size_t row = 0; row < kGroupRows; ++row) g[row * kLanes + lane] = rows[row];
+  if (entry % kLanes == 0) lanes.resize(lanes.size() + kGroupDoubles, 0.0);
+  set_lane(lanes.data() + (entry / kLanes) * kGroupDoubles, entry % kLanes, rows);
 }
 
 void pad_lanes(std::vector<double>& lanes, size_t count) {

@@ -36,6 +36,8 @@ TriangleRows triangle_rows(const Vec3& a, const Vec3& b, const Vec3& c, const Ve
 
 // Appends entry `entry` to `lanes`, opening a group when needed.
 void append_lane(std::vector<double>& lanes, size_t entry, const TriangleRows& rows);
+// Writes every row into lane `lane` of the group at `group`.
+void set_lane(double* group, size_t lane, const TriangleRows& rows);
 // Writes the corners (rows 0-8) into lane `lane` of the group at `group`.
 void set_lane_corners(double* group, size_t lane, const TriangleRows& rows);
 // Fills the last group's unused lanes with copies of entry `count - 1` (a copy changes no
