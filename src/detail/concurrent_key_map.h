@@ -31,6 +31,18 @@ class ConcurrentKeyMap {
     }
   }
 
+  // The key's state, or null if no call inserted it. Thread-safe against other finds; a
+  // find concurrent with inserts may miss a key being inserted.
+  const Value* find(uint64_t key) const {
+    const uint64_t stored = key + 1;
+    const size_t mask = capacity_ - 1;
+    for (size_t i = static_cast<size_t>(mix(key)) & mask;; i = (i + 1) & mask) {
+      const uint64_t seen = slots_[i].key.load(std::memory_order_relaxed);
+      if (seen == stored) return &slots_[i].value;
+      if (seen == 0) return nullptr;
+    }
+  }
+
   // The key's state, inserted cleared on first use. At most max_keys distinct keys between
   // resets; key ~0 is reserved.
   Value& operator[](uint64_t key) {

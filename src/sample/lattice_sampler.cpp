@@ -33,6 +33,7 @@
 #include <cmath>
 
 #include "detail/candidate_cap.h"
+#include "detail/concurrent_key_map.h"
 #include "detail/lattice_feet.h"
 #include "detail/shared_lattice.h"
 #include "medial/detect/detect_medial_voxels.h"
@@ -403,6 +404,26 @@ class HoleFiller {
   int32_t hint_ = -1;
 };
 
+// A set of voxels for the fill's neighbour tests: one hashed probe where a binary search
+// over the sorted voxels took 17 (0.1 s of the head's 0.55 s fill at 256).
+class VoxelSet {
+ public:
+  explicit VoxelSet(const std::vector<VoxelIndex>& voxels) {
+    map_.reset(voxels.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, voxels.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t n = r.begin(); n != r.end(); ++n) map_[key(voxels[n])];
+    });
+  }
+  bool contains(const VoxelIndex& v) const { return map_.find(key(v)) != nullptr; }
+
+ private:
+  struct Member {
+    void clear() {}
+  };
+  static uint64_t key(const VoxelIndex& v) { return voxel_key(v[0], v[1], v[2]); }
+  ConcurrentKeyMap<Member> map_;
+};
+
 // a += b for the counts a block gives its finest level.
 void add_finest(DetectLevelStats& a, const DetectLevelStats& b) {
   a.examined += b.examined;
@@ -430,7 +451,9 @@ void fill_holes(const DistanceQuery& query, const DetectResult& detect, const Me
   const VoxelGrid& grid = detect.grid;
   const int32_t n_side = int32_t{1} << grid.finest_level;
   const double half = 0.5 * grid.voxel_size;
+  const VoxelSet sampled_set(sampled);
   for (int pass = 0; pass < kFillPasses; ++pass) {
+    const VoxelSet with_point(pts.voxel);
     // (voxel, source point): each empty voxel once, from its first neighbour in voxel order.
     tbb::enumerable_thread_specific<std::vector<std::pair<VoxelIndex, uint32_t>>> local_targets;
     tbb::parallel_for(tbb::blocked_range<size_t>(0, pts.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
@@ -450,8 +473,7 @@ void fill_holes(const DistanceQuery& query, const DetectResult& detect, const Me
               }
               // The tangent plane at x meets the cube v (|offset| <= half its extent along N).
               if (std::abs(dot(grid.center(grid.finest_level, v) - pts.position[n], normal)) > reach) continue;
-              if (std::binary_search(pts.voxel.begin(), pts.voxel.end(), v)) continue;
-              if (!std::binary_search(sampled.begin(), sampled.end(), v)) continue;
+              if (with_point.contains(v) || !sampled_set.contains(v)) continue;
               mine.emplace_back(v, static_cast<uint32_t>(n));
             }
       }

@@ -50,6 +50,9 @@ TEST(ConcurrentKeyMap, EachKeyHasOneSlotUnderConcurrentInsertion) {
     });
     EXPECT_EQ(firsts.load(), kKeys);
     for (size_t n = 0; n < kKeys; ++n) {
+      // find() sees every inserted key at its own slot, and no other key.
+      ASSERT_EQ(map.find(keys[n]), &map[keys[n]]) << "key " << n;
+      ASSERT_EQ(map.find(keys[n] + (uint64_t{1} << 40)), nullptr) << "key " << n;
       Claim& claim = map[keys[n]];
       ASSERT_EQ(claim.callers.load(), static_cast<int32_t>(kRepeats)) << "key " << n;
       ASSERT_EQ(claim.key.load(), keys[n]) << "key " << n;
