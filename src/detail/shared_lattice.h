@@ -41,6 +41,9 @@ class SharedLattice {
     return query.closest_point_on(p, triangle);
   }
 
+  // Starts loading the point's slot: the table is large and its slots are visited at random.
+  void prefetch(uint64_t key) const { points_.prefetch(key); }
+
   // True for the first caller: it shoots the point's ray.
   bool claim_ray(uint64_t key) { return points_[key].shot.exchange(1, std::memory_order_relaxed) == 0; }
 

@@ -212,6 +212,7 @@ class BlockSampler {
     }
     lattice_.begin(grid_.origin, grid_.voxel_size, block_);
     shot_.fill(false);
+    for (int index = 0; index < 27; ++index) shared_.prefetch(corner_key(lattice_.point(index)));
 
     for (int child = 0; child < 8; ++child) {
       const VoxelIndex v = child_of(block, child);
