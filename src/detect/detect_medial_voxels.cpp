@@ -30,8 +30,9 @@ using detail::kMaxCandidates;
 // Voxels per progress report and per parallel batch.
 constexpr size_t kBatch = 1 << 14;
 // FamilyFeet's lists are used where they hold about this many triangles per contact or
-// fewer (measured: torus, head and pear at 256 at 10-31 gain, venus at 256 at 97 loses).
-constexpr double kFamilyCapTriangles = 64.0;
+// fewer (measured: torus, head and pear at 256 at 10-31 gain; venus at 256 at 97 lost
+// before families shared their corners, and gains since; venus at 388 loses).
+constexpr double kFamilyCapTriangles = 128.0;
 }  // namespace
 
 void DetectOptions::validate() const {
@@ -177,7 +178,10 @@ class FamilyFeet {
     listed_ = query_.candidates(c_parent, parent_foot, grid_.circumradius(level_ - 1), detail::kMaxBlockCandidates,
                                 list_);
     lattice_.begin(grid_.origin, grid_.edge(level_), parent_);
+    // Only families with a list share: which family computes a shared foot then changes no
+    // query count (a family whose list overflowed asks the BVH for all its own).
     auto foot_of = [this](const Vec3& p, const VoxelIndex& g) {
+      if (!listed_) return closest(p);
       return shared_.foot(detail::voxel_key(g[0], g[1], g[2]), p, query_, [this](const Vec3& x) { return closest(x); });
     };
     for (int child = 0; child < 8; ++child) {

@@ -255,7 +255,7 @@ class BlockSampler {
         if (shot_[static_cast<size_t>(index)]) continue;
         shot_[static_cast<size_t>(index)] = true;
         const uint64_t key = corner_key(lattice_.point(index));
-        if (!shared_.claim_ray(key)) continue;  // another block of the batch shot it
+        if (listed_ && !shared_.claim_ray(key)) continue;  // another block of the batch shot it
         shoot(lattice_.position(index), corner_foot(index), rho_, key, counts, hits);
       }
     }
@@ -277,8 +277,11 @@ class BlockSampler {
     return lattice_key(2 * int64_t{g[0]}, 2 * int64_t{g[1]}, 2 * int64_t{g[2]});
   }
 
-  // B(p) at lattice point g, shared with the batch's other blocks.
+  // B(p) at lattice point g, shared with the batch's other blocks. Only blocks with a
+  // list share (feet and rays): which block does the work then changes no query count (a
+  // block whose list overflowed asks the BVH for all its own).
   ClosestPoint shared_foot(const Vec3& p, const VoxelIndex& g) {
+    if (!listed_) return closest(p);
     return shared_.foot(corner_key(g), p, query_, [this](const Vec3& x) { return closest(x); });
   }
 
