@@ -178,9 +178,14 @@ class BlockSampler {
         out.interior = 8;
         return out;
       }
+      // One short list (the children's centres are rho from c_B) for the 8 centres: a range
+      // query and 8 list scans cost a third of 8 BVH queries.
+      const bool listed = query_.candidates(grid_.center(level - 1, block), block_foot, rho_, kMaxBlockCandidates,
+                                            child_list_);
       int32_t hint = block_foot.triangle;
       for (int child = 0; child < 8; ++child) {
-        const ClosestPoint cc = query_.closest_point(grid_.center(level, child_of(block, child)), hint);
+        const Vec3 c = grid_.center(level, child_of(block, child));
+        const ClosestPoint cc = listed ? query_.closest_point(c, child_list_) : query_.closest_point(c, hint);
         hint = cc.triangle;
         ++out.stats.examined;
         if (!cc.inside) {
