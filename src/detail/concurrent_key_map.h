@@ -5,29 +5,40 @@
 // deterministic. Key and state share a slot: one cache line visit per access.
 #pragma once
 
+#include <tbb/enumerable_thread_specific.h>
+
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 namespace medial::detail {
 
-// Value: default-constructible, with clear() (not thread-safe) and thread-safe members.
+// Value: its value-initialised (zeroed) state is the empty state, which clear() restores
+// (not thread-safe); its members are thread-safe.
 template <typename Value>
 class ConcurrentKeyMap {
  public:
   // Empties the map, with room for `max_keys` distinct keys (open addressing at load
-  // factor 1/2 at most). Not thread-safe.
+  // factor 1/2 at most). Clears only the slots used since the last reset (a caller's bound
+  // is loose: the lattice's is 27 points a block where about 9 are distinct, and clearing
+  // the whole table was serial time between batches). Not thread-safe.
   void reset(size_t max_keys) {
     size_t capacity = 16;
     while (capacity < 2 * max_keys) capacity *= 2;
-    if (capacity != capacity_) {
-      slots_ = std::make_unique<Slot[]>(capacity);
+    if (capacity > capacity_) {
+      slots_ = std::make_unique<Slot[]>(capacity);  // value-initialised: empty
       capacity_ = capacity;
+      for (std::vector<size_t>& used : used_) used.clear();
+      return;
     }
-    for (size_t i = 0; i < capacity_; ++i) {
-      slots_[i].key.store(0, std::memory_order_relaxed);
-      slots_[i].value.clear();
+    for (std::vector<size_t>& used : used_) {
+      for (const size_t i : used) {
+        slots_[i].key.store(0, std::memory_order_relaxed);
+        slots_[i].value.clear();
+      }
+      used.clear();
     }
   }
 
@@ -55,6 +66,7 @@ class ConcurrentKeyMap {
       uint64_t seen = slots_[i].key.load(std::memory_order_relaxed);
       // On failure the exchange loads the key another thread stored first.
       if (seen == 0 && slots_[i].key.compare_exchange_strong(seen, stored, std::memory_order_relaxed)) {
+        used_.local().push_back(i);
         return slots_[i].value;
       }
       if (seen == stored) return slots_[i].value;
@@ -76,6 +88,7 @@ class ConcurrentKeyMap {
 
   std::unique_ptr<Slot[]> slots_;
   size_t capacity_ = 0;
+  tbb::enumerable_thread_specific<std::vector<size_t>> used_;  // slots filled, per thread
 };
 
 }  // namespace medial::detail

@@ -9,7 +9,6 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
-#include <limits>
 #include <thread>
 
 #include "detail/concurrent_key_map.h"
@@ -30,15 +29,15 @@ class SharedLattice {
     Point& point = points_[key];
     if (point.foot_taken.exchange(1, std::memory_order_relaxed) == 0) {
       const ClosestPoint cp = closest(p);
-      point.triangle.store(cp.triangle, std::memory_order_release);
+      point.triangle_code.store(cp.triangle + 2, std::memory_order_release);
       return cp;
     }
-    int32_t triangle = point.triangle.load(std::memory_order_acquire);
-    while (triangle == kUnknown) {
+    int32_t code = point.triangle_code.load(std::memory_order_acquire);
+    while (code == 0) {
       std::this_thread::yield();
-      triangle = point.triangle.load(std::memory_order_acquire);
+      code = point.triangle_code.load(std::memory_order_acquire);
     }
-    return query.closest_point_on(p, triangle);
+    return query.closest_point_on(p, code - 2);
   }
 
   // Starts loading the point's slot: the table is large and its slots are visited at random.
@@ -48,13 +47,13 @@ class SharedLattice {
   bool claim_ray(uint64_t key) { return points_[key].shot.exchange(1, std::memory_order_relaxed) == 0; }
 
  private:
-  static constexpr int32_t kUnknown = std::numeric_limits<int32_t>::min();
+  // Zero is the empty state (ConcurrentKeyMap's requirement).
   struct Point {
-    std::atomic<int32_t> triangle;    // of the foot, once known
-    std::atomic<uint8_t> foot_taken;  // some block computes the foot
-    std::atomic<uint8_t> shot;        // some block shoots the ray
+    std::atomic<int32_t> triangle_code;  // the foot's triangle + 2 once known, 0 before
+    std::atomic<uint8_t> foot_taken;     // some block computes the foot
+    std::atomic<uint8_t> shot;           // some block shoots the ray
     void clear() {
-      triangle.store(kUnknown, std::memory_order_relaxed);
+      triangle_code.store(0, std::memory_order_relaxed);
       foot_taken.store(0, std::memory_order_relaxed);
       shot.store(0, std::memory_order_relaxed);
     }
