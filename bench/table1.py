@@ -14,7 +14,8 @@ For each model and resolution, runs `medial points --report` --repeat times and 
                numbers, venus when it is there, for every model), against the run's CPU budget
                (wall x threads) and its measured CPU time.
   Scaling      the least-squares exponent of time vs resolution (log-log) and t(512)/t(256).
-  Threads      at --check-resolution (256), the median wall with 1 thread over 2 threads.
+  Threads      at --check-resolution (256), 1 and 2 threads in alternating pairs: the
+               median of the pairs' ratios.
   Pipeline     at --check-resolution, `medial curvature` (points, sheets, curvature on the
                mesh), median wall.
   Targets      each of issue 5's targets next to its number, ok or MISSED.
@@ -546,23 +547,25 @@ def main():
     scaling = scaling_entries(rows, present, resolutions)
     print_scaling_table(scaling, cells)
 
-    # 1 vs 2 threads; the 2-thread time comes from Table 1 when it ran `medial points` there.
+    # 1 vs 2 threads, in alternating pairs: this kind of VM has slow periods of minutes, and a
+    # 2-thread time taken from Table 1 minutes before the 1-thread runs measured the periods.
+    # The speed-up is the median of the pairs' ratios.
     speedups = []
     if not args.no_threads_check and present:
-        print(f"\n# Threads: `medial points` at {check_resolution}, median wall of {repeat} runs")
+        print(f"\n# Threads: `medial points` at {check_resolution}, {repeat} alternating pairs of runs "
+              "(1 thread, then 2), median walls and the median of the pairs' ratios")
         print_header(("model", "resolution", "1 thread s", "2 threads s", "speed-up"))
         for model in present:
             path = os.path.join(args.meshes, model)
-            t = {}
-            for threads in (1, 2):
-                reuse = [r for r in rows if r["model"] == model and r["resolution"] == check_resolution]
-                if threads == args.threads and args.stages == "points" and reuse:
-                    t[threads] = reuse[0]["wall_s"]
-                else:
-                    runs = repeat_runs(lambda w: points_cmd(args.medial, path, check_resolution, threads, w), repeat)
-                    t[threads] = median(r["wall_s"] for r in runs)
-            entry = {"model": model, "resolution": check_resolution, "wall_1_s": t[1], "wall_2_s": t[2],
-                     "speedup": t[1] / t[2]}
+            walls = {1: [], 2: []}
+            with tempfile.TemporaryDirectory() as workdir:
+                for _ in range(repeat):
+                    for threads in (1, 2):
+                        walls[threads].append(
+                            run_medial(points_cmd(args.medial, path, check_resolution, threads, workdir), workdir)["wall_s"])
+            entry = {"model": model, "resolution": check_resolution, "wall_1_s": median(walls[1]),
+                     "wall_2_s": median(walls[2]), "speedup": median(a / b for a, b in zip(walls[1], walls[2])),
+                     "pair_ratios": [a / b for a, b in zip(walls[1], walls[2])]}
             speedups.append(entry)
             print_row([model, check_resolution] +
                       [cells.fmt("thread_speedup", entry, f, ".2f") for f in ("wall_1_s", "wall_2_s", "speedup")])
