@@ -141,16 +141,21 @@ inline bool improves(double d2, int32_t t, double best_d2, int32_t best_t) {
   return d2 < best_d2 || (d2 == best_d2 && t < best_t);
 }
 
-// Squared distances from p to triangles[0, n) (n > 0), in groups of lanes written to
-// `lanes` (the last group padded with the last triangle), into d2.
-void batch_squared_distances(const DistanceQuery::Impl& impl, const Vec3& p, const int32_t* triangles, size_t n,
-                             double* lanes, double* d2) {
+// The corners of triangles[0, n) (n > 0) into groups of lanes (the last group padded with
+// the last triangle); returns the number of groups.
+size_t gather_corners(const DistanceQuery::Impl& impl, const int32_t* triangles, size_t n, double* lanes) {
   const size_t groups = (n + detail::kLanes - 1) / detail::kLanes;
   for (size_t k = 0; k < groups * detail::kLanes; ++k) {
     const auto t = static_cast<size_t>(triangles[std::min(k, n - 1)]);
     detail::set_lane_corners(lanes + (k / detail::kLanes) * detail::kGroupDoubles, k % detail::kLanes, impl.rows[t]);
   }
-  detail::lane_kernels().squared_distances(p, lanes, groups, d2);
+  return groups;
+}
+
+// Squared distances from p to triangles[0, n) (n > 0), gathered into `lanes`, into d2.
+void batch_squared_distances(const DistanceQuery::Impl& impl, const Vec3& p, const int32_t* triangles, size_t n,
+                             double* lanes, double* d2) {
+  detail::lane_kernels().squared_distances(p, lanes, gather_corners(impl, triangles, n, lanes), d2);
 }
 
 // Tests the pending triangles; whether the best improved.
@@ -217,12 +222,7 @@ void test_pending(RangeSearch& search) {
   const size_t n = search.pending_count;
   search.pending_count = 0;
   if (n == 0 || search.overflow) return;
-  const size_t groups = (n + detail::kLanes - 1) / detail::kLanes;
-  for (size_t k = 0; k < groups * detail::kLanes; ++k) {
-    const auto t = static_cast<size_t>(search.pending[std::min(k, n - 1)]);
-    detail::set_lane_corners(search.lanes.data() + (k / detail::kLanes) * detail::kGroupDoubles, k % detail::kLanes,
-                             search.impl->rows[t]);
-  }
+  const size_t groups = gather_corners(*search.impl, search.pending.data(), n, search.lanes.data());
   detail::lane_kernels().range_test(search.c, search.test, search.lanes.data(), groups, search.d.data(),
                                     search.pass.data());
   for (size_t k = 0; k < n; ++k) {

@@ -72,7 +72,7 @@ struct LaneKernels {
   bool (*any_closer)(const Vec3& p, const CandidateSet& set, double offset, double margin, double radius,
                      double radius2);
   // RangeTest for the 4 * group_count triangles of `lanes` (corner rows only) from c: out_d
-  // gets sqrt(d^2), out_pass 1 where the test holds, else 0.
+  // gets sqrt(d^2), out_pass non-zero (all bits set) where the test holds, else 0.
   void (*range_test)(const Vec3& c, const RangeTest& test, const double* lanes, size_t group_count, double* out_d,
                      int64_t* out_pass);
   const char* name;  // "avx2" or "portable"

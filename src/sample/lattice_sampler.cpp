@@ -14,13 +14,14 @@
 // alone the spread test takes the final flux threshold's object angle instead of the flux;
 // the block itself is pruned here, on its own list. Each sampled child shoots rays along
 // grad D from its centre (at most 2 rho far) and its corners (rho; each lattice point once
-// per block). A ray whose far end q is past the medial surface by RETRACT's test is
-// retracted onto its cut point, unless its two end spokes predict a non-salient point;
-// the point is certified (certify()) and binned into the finest voxel holding it, wherever
-// that is. Each voxel keeps one point (PointChoice). Then neighbour-guided rays
-// (fill_holes) reach the voxels next to a sheet that no lattice ray did. The cut point of
-// every ray is a true medial point within epsilon, so the guarantee is the sphere
-// sampler's; only which points are found differs (docs/medial-points.md measures it).
+// per batch of blocks: detail/shared_lattice.h). A ray whose far end q is past the medial
+// surface by RETRACT's test is retracted onto its cut point, unless its two end spokes
+// predict a non-salient point; the point is certified (certify()) and binned into the
+// finest voxel holding it, wherever that is. Each voxel keeps one point (PointChoice).
+// Then neighbour-guided rays (fill_holes) reach the voxels next to a sheet that no lattice
+// ray did. The cut point of every ray is a true medial point within epsilon, so the
+// guarantee is the sphere sampler's; only which points are found differs
+// (docs/medial-points.md measures it).
 #include "lattice_sampler.h"
 
 #include <tbb/blocked_range.h>
@@ -217,7 +218,9 @@ class BlockSampler {
     }
     lattice_.begin(grid_.origin, grid_.voxel_size, block_);
     shot_.fill(false);
-    for (int index = 0; index < 27; ++index) shared_.prefetch(corner_key(lattice_.point(index)));
+    if (listed_) {
+      for (int index = 0; index < 27; ++index) shared_.prefetch(corner_key(lattice_.point(index)));
+    }
 
     for (int child = 0; child < 8; ++child) {
       const VoxelIndex v = child_of(block, child);
@@ -568,7 +571,7 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
   // Shared per batch: a point shared with a block of the next batch is done twice, the same
   // in every run, and the table stays small.
   SharedLattice shared;
-  for (size_t begin = 0; begin < blocks; begin += kBatch) {  // batches for the progress line and the claims
+  for (size_t begin = 0; begin < blocks; begin += kBatch) {  // batches for the progress line and the sharing
     const size_t end = std::min(blocks, begin + kBatch);
     const size_t searched = static_cast<size_t>(
         std::count(detect.block_search.begin() + static_cast<std::ptrdiff_t>(begin),
