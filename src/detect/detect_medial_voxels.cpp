@@ -364,7 +364,7 @@ DetectResult detect_to_level(const DistanceQuery& query, const VoxelGrid& grid, 
     // subdivided voxel's children together), and kBatch is a multiple of 8. A family's
     // list pays where it is short: about pi (2 rho_P)^2 / (mean triangle area) triangles
     // around each contact of the parent's ball. Past kFamilyCapTriangles the BVH answers
-    // (the same results either way; venus at 256: 97, slower with lists).
+    // (the same results either way; venus at 388, slower with lists).
     const double rho_parent = grid.circumradius(level - 1);
     const bool families =
         level > first_level && M_PI * 4.0 * rho_parent * rho_parent <= kFamilyCapTriangles * mean_triangle_area;
