@@ -17,6 +17,7 @@ find_package(assimp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 # Debian installs FindOpenVDB.cmake under the library's cmake folder, not CMake's.
+# (It also sets BUILD_SHARED_LIBS; the library's type is stated below instead.)
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB /usr/lib/cmake/OpenVDB
      /usr/local/lib/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
@@ -31,7 +32,9 @@ function(medial_set_warnings target)
   endif()
 endfunction()
 
-add_library(medial
+# Shared: the level-set module below is found beside libmedial.so, in the build tree and
+# installed alike.
+add_library(medial SHARED
   src/mesh/triangle_mesh.cpp
   src/mesh/read_mesh.cpp
   src/mesh/validate_mesh.cpp
@@ -54,6 +57,7 @@ add_library(medial
   src/curvature/medial_curvature.cpp
   src/curvature/map_curvature_to_mesh.cpp
   src/reconstruct/sphere_union.cpp
+  src/reconstruct/level_set_backend.cpp
   src/curvature/vertex_curvature.cpp
   src/curvature/rusinkiewicz_curvature.cpp
   src/curvature/curvature_colour.cpp
@@ -64,13 +68,31 @@ target_include_directories(medial
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(medial PRIVATE embree TBB::tbb assimp::assimp OpenVDB::openvdb)
+target_link_libraries(medial PRIVATE embree TBB::tbb assimp::assimp ${CMAKE_DL_LIBS})
 set_target_properties(medial PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The level-set module: the only code that links OpenVDB, loaded by the union of spheres on
+# first use (src/reconstruct/level_set.h), because linking OpenVDB costs every process about
+# 66 ms of symbol binding at start. Built with the library, into the same folder.
+add_library(medial_level_set MODULE src/reconstruct/openvdb_level_set.cpp)
+target_include_directories(medial_level_set PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_features(medial_level_set PRIVATE cxx_std_17)
+target_link_libraries(medial_level_set PRIVATE OpenVDB::openvdb TBB::tbb)
+# Default visibility: with hidden symbols the module's copies of OpenVDB's template statics
+# split from the library's, and openvdb::initialize() crashes.
+set_target_properties(medial_level_set PROPERTIES
+  PREFIX "lib" OUTPUT_NAME medial_level_set
+  LIBRARY_OUTPUT_DIRECTORY $<TARGET_FILE_DIR:medial>)
+medial_set_warnings(medial_level_set)
+# Whoever builds the library gets a working union of spheres.
+add_dependencies(medial medial_level_set)
 # No fused multiply-adds, whatever -march a user adds: the four-at-a-time distance kernels
 # (src/distance/triangle_lanes.cpp) are bit-identical to the scalar test only if neither is
 # contracted, and the same bytes on every machine need the same rounding.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(medial PRIVATE -ffp-contract=off)
+  target_compile_options(medial_level_set PRIVATE -ffp-contract=off)
   # Square roots without errno in the kernels: the same correctly rounded result, and no
   # library call on the lanes' path.
   set_source_files_properties(src/distance/triangle_lanes.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
@@ -86,7 +108,10 @@ add_executable(medial_cli
   apps/medial/medial_pipeline.cpp
   apps/medial/cli_support.cpp
 )
-set_target_properties(medial_cli PROPERTIES OUTPUT_NAME medial)
+# Installed, the program finds libmedial.so in the prefix's library folder wherever the
+# prefix is.
+set_target_properties(medial_cli PROPERTIES OUTPUT_NAME medial
+                      INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 target_link_libraries(medial_cli PRIVATE medial::medial TBB::tbb CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(medial_cli PRIVATE MEDIAL_VERSION="${PROJECT_VERSION}")
@@ -96,6 +121,7 @@ install(TARGETS medial medial_cli EXPORT medialTargets
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS medial_level_set LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/medial DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 if(MEDIAL_BUILD_TESTS)

@@ -1,11 +1,10 @@
-// Union of balls as an OpenVDB narrow-band level set, and its reconstruction error.
+// Union of balls as a narrow-band level set, and its reconstruction error.
 //
-// Rasterization: OpenVDB's ParticlesToLevelSet writes, for every ball (c, r), the voxel values
-// h (|x - c|/h - r/h) in a band of half_width_voxels around the sphere and -background inside,
-// CSG-unioned (min) over the balls. Measures: tools::levelSetVolume integrates
-// delta(phi) x . grad(phi) over the band (divergence theorem), so the volume is accurate to
-// O(h^2) for smooth boundaries without ever filling the interior. Boundary mesh:
-// tools::volumeToMesh (dual contouring, one vertex per surface voxel) at isovalue 0.
+// The level sets are OpenVDB's, reached through the level-set module (level_set.h, loaded on
+// first use): ParticlesToLevelSet rasterizes the balls, levelSetVolume measures volumes to
+// O(h^2) without filling the interior, volumeToMesh contours the zero level set. This file
+// keeps the policy: input validation, the radius filter, the quad split, the orientation and
+// the distances between the boundaries.
 #include "medial/reconstruct/sphere_union.h"
 
 #include <algorithm>
@@ -13,7 +12,6 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
-#include <mutex>
 #include <numeric>
 #include <sstream>
 #include <string>
@@ -22,15 +20,7 @@
 
 #include "medial/distance/distance_query.h"
 #include "medial/errors.h"
-
-// OpenVDB is found as a system include (an imported target), so its own warnings stay out.
-#include <openvdb/openvdb.h>
-#include <openvdb/tools/Composite.h>
-#include <openvdb/tools/LevelSetMeasure.h>
-#include <openvdb/tools/MeshToVolume.h>
-#include <openvdb/tools/ParticlesToLevelSet.h>
-#include <openvdb/tools/Prune.h>
-#include <openvdb/tools/VolumeToMesh.h>
+#include "reconstruct/level_set.h"
 
 namespace medial {
 
@@ -40,7 +30,7 @@ constexpr double kMaxVoxelVisits = 4e10;
 }  // namespace
 
 struct SphereUnion::Impl {
-  openvdb::FloatGrid::Ptr grid;  // narrow-band SDF, model units, negative inside
+  std::unique_ptr<detail::LevelSetGrid> grid;  // narrow-band SDF, model units, negative inside
   double voxel_size = 0.0;
   double half_width_voxels = 0.0;
   int64_t rasterized = 0;
@@ -48,30 +38,6 @@ struct SphereUnion::Impl {
 };
 
 namespace {
-
-void initialize_openvdb() {
-  static std::once_flag once;
-  std::call_once(once, [] { openvdb::initialize(); });
-}
-
-// The particle-list interface ParticlesToLevelSet and PointPartitioner expect.
-class BallList {
- public:
-  using PosType = openvdb::Vec3R;
-  explicit BallList(const std::vector<Sphere>& balls) : balls_(balls) {}
-  size_t size() const { return balls_.size(); }
-  void getPos(size_t n, openvdb::Vec3R& xyz) const {
-    const Vec3& c = balls_[n].center;
-    xyz = openvdb::Vec3R(c.x, c.y, c.z);
-  }
-  void getPosRad(size_t n, openvdb::Vec3R& xyz, openvdb::Real& radius) const {
-    getPos(n, xyz);
-    radius = balls_[n].radius;
-  }
-
- private:
-  const std::vector<Sphere>& balls_;
-};
 
 void validate(const std::vector<Sphere>& spheres, const SphereUnion::Options& options) {
   if (!(std::isfinite(options.voxel_size) && options.voxel_size > 0.0)) {
@@ -126,13 +92,6 @@ void validate(const std::vector<Sphere>& spheres, const SphereUnion::Options& op
         " spheres reach beyond 1e9 voxels from the origin (voxel index overflow), first sphere " +
         std::to_string(first_far));
   }
-}
-
-// Volume of a narrow-band level set; levelSetVolume throws on a grid without active voxels
-// (an empty CSG result), which is a volume of 0 here.
-double level_set_volume(const openvdb::FloatGrid& grid) {
-  if (grid.activeVoxelCount() == 0) return 0.0;
-  return static_cast<double>(openvdb::tools::levelSetVolume(grid, /*useWorldSpace=*/true));
 }
 
 // Six times the signed volume (divergence theorem), about `origin` for less cancellation.
@@ -282,19 +241,16 @@ std::vector<Sphere> medial_spheres(const MedialPoints& points, const std::vector
 SphereUnion::SphereUnion(const std::vector<Sphere>& spheres, const Options& options)
     : impl_(std::make_unique<Impl>()) {
   validate(spheres, options);
-  initialize_openvdb();
+  const detail::LevelSetBackend& backend = detail::level_set_backend();
   Impl& u = *impl_;
   u.voxel_size = options.voxel_size;
   u.half_width_voxels = options.half_width_voxels;
-  u.grid = openvdb::FloatGrid::create(static_cast<float>(options.half_width_voxels * options.voxel_size));
-  u.grid->setTransform(openvdb::math::Transform::createLinearTransform(options.voxel_size));
-  u.grid->setGridClass(openvdb::GRID_LEVEL_SET);
 
   // Small balls are filtered here rather than by ParticlesToLevelSet's own Rmin test: its
   // skip counter is written back from whichever TBB body ran last, not summed (OpenVDB 10),
   // so it is not reliable under threads. The comparison is OpenVDB's own: R = rad / dx < Rmin.
   // A ball of radius 0 has no volume and is skipped even when min_radius_voxels is 0.
-  const double inv_dx = 1.0 / u.grid->voxelSize()[0];
+  const double inv_dx = 1.0 / options.voxel_size;
   std::vector<Sphere> kept;
   kept.reserve(spheres.size());
   for (const Sphere& s : spheres) {
@@ -305,7 +261,6 @@ SphereUnion::SphereUnion(const std::vector<Sphere>& spheres, const Options& opti
     }
   }
   u.rasterized = static_cast<int64_t>(kept.size());
-  if (kept.empty()) return;
   // ParticlesToLevelSet visits every voxel of every ball's cube (interior included): refuse a
   // grid so fine that this would take hours or exhaust memory, rather than appear to hang.
   double visits = 0.0;
@@ -317,18 +272,11 @@ SphereUnion::SphereUnion(const std::vector<Sphere>& spheres, const Options& opti
     throw InvalidInputError(msg.str());
   }
 
-  openvdb::tools::ParticlesToLevelSet<openvdb::FloatGrid> raster(*u.grid);
-  raster.setRmin(0.0);  // already filtered above
-  // The default Rmax of 100 voxels would silently drop large medial balls.
-  raster.setRmax(std::numeric_limits<openvdb::Real>::max());
-  const BallList list(kept);
-  raster.rasterizeSpheres(list);
-  raster.finalize(/*prune=*/false);
-  if (raster.getMinCount() != 0 || raster.getMaxCount() != 0) {
+  int64_t dropped = 0;
+  u.grid = backend.union_of_balls(kept, options.voxel_size, options.half_width_voxels, dropped);
+  if (dropped != 0) {
     throw NumericalError("SphereUnion: OpenVDB skipped balls that passed the radius filter");
   }
-  // Interior voxels are written one by one; collapse them into tiles.
-  openvdb::tools::pruneLevelSet(u.grid->tree());
 }
 
 SphereUnion::~SphereUnion() = default;
@@ -340,32 +288,26 @@ double SphereUnion::half_width_voxels() const { return impl_->half_width_voxels;
 int64_t SphereUnion::rasterized() const { return impl_->rasterized; }
 int64_t SphereUnion::skipped() const { return impl_->skipped; }
 
-double SphereUnion::volume() const { return level_set_volume(*impl_->grid); }
+double SphereUnion::volume() const { return impl_->grid->volume(); }
 
 TriangleMesh SphereUnion::boundary_mesh() const {
   TriangleMesh mesh;
-  const openvdb::FloatGrid& grid = *impl_->grid;
-  if (grid.activeVoxelCount() == 0) return mesh;
-  std::vector<openvdb::Vec3s> points;
-  std::vector<openvdb::Vec3I> triangles;
-  std::vector<openvdb::Vec4I> quads;
-  // Adaptivity 0: a uniform quad mesh, one vertex per voxel the surface crosses. The output
-  // order follows the tree's leaf order (per-leaf buffers concatenated by prefix sums), so it
-  // depends on the grid only, not on the thread schedule (ResultsDoNotDependOnThreads).
-  openvdb::tools::volumeToMesh(grid, points, triangles, quads, /*isovalue=*/0.0, /*adaptivity=*/0.0);
-  mesh.vertices.reserve(points.size());
-  for (const openvdb::Vec3s& p : points) {
+  // Adaptivity 0: a uniform quad mesh, one vertex per voxel the surface crosses, in an order
+  // that depends on the grid only (ResultsDoNotDependOnThreads).
+  const detail::LevelSetGrid::Contour contour = impl_->grid->contour();
+  mesh.vertices.reserve(contour.points.size());
+  for (const auto& p : contour.points) {
     mesh.vertices.push_back(
         {static_cast<double>(p[0]), static_cast<double>(p[1]), static_cast<double>(p[2])});
   }
-  mesh.triangles.reserve(triangles.size() + 2 * quads.size());
-  for (const openvdb::Vec3I& t : triangles) {
+  mesh.triangles.reserve(contour.triangles.size() + 2 * contour.quads.size());
+  for (const auto& t : contour.triangles) {
     mesh.triangles.push_back(
         {static_cast<int32_t>(t[0]), static_cast<int32_t>(t[1]), static_cast<int32_t>(t[2])});
   }
   // Always the 0-2 diagonal: a fixed rule, so the split does not depend on the geometry's
   // rounding and the output is reproducible.
-  for (const openvdb::Vec4I& q : quads) {
+  for (const auto& q : contour.quads) {
     const auto a = static_cast<int32_t>(q[0]);
     const auto b = static_cast<int32_t>(q[1]);
     const auto c = static_cast<int32_t>(q[2]);
@@ -386,7 +328,7 @@ struct ReconstructionReference::Impl {
   const DistanceQuery* surface_query = nullptr;
   double voxel_size = 0.0;
   double half_width_voxels = 0.0;
-  openvdb::FloatGrid::Ptr solid;  // the solid's narrow-band level set
+  std::unique_ptr<detail::LevelSetGrid> solid;  // the solid's narrow-band level set
   double solid_volume = 0.0;
 };
 
@@ -396,30 +338,15 @@ ReconstructionReference::ReconstructionReference(const DistanceQuery& surface_qu
   if (!(std::isfinite(voxel_size) && voxel_size > 0.0) || !(half_width_voxels >= 2.0)) {
     throw InvalidInputError("ReconstructionReference: voxel_size must be > 0 and half_width_voxels >= 2");
   }
-  initialize_openvdb();
+  const detail::LevelSetBackend& backend = detail::level_set_backend();
   Impl& r = *impl_;
   r.surface_query = &surface_query;
   r.voxel_size = voxel_size;
   r.half_width_voxels = half_width_voxels;
   // The union's transform (the same voxel lattice, as CSG needs) and the same half width, so
   // both level sets share one background value.
-  const TriangleMesh& surface = surface_query.mesh();
-  std::vector<openvdb::Vec3s> points;
-  points.reserve(surface.vertices.size());
-  for (const Vec3& v : surface.vertices) {
-    points.emplace_back(static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z));
-  }
-  std::vector<openvdb::Vec3I> triangles;
-  triangles.reserve(surface.triangles.size());
-  for (const auto& t : surface.triangles) {
-    triangles.emplace_back(static_cast<openvdb::Index32>(t[0]), static_cast<openvdb::Index32>(t[1]),
-                           static_cast<openvdb::Index32>(t[2]));
-  }
-  r.solid = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(
-      *openvdb::math::Transform::createLinearTransform(voxel_size), points, triangles,
-      static_cast<float>(half_width_voxels));
-  r.solid->setGridClass(openvdb::GRID_LEVEL_SET);
-  r.solid_volume = level_set_volume(*r.solid);
+  r.solid = backend.solid(surface_query.mesh(), voxel_size, half_width_voxels);
+  r.solid_volume = r.solid->volume();
 }
 
 ReconstructionReference::~ReconstructionReference() = default;
@@ -447,14 +374,10 @@ ReconstructionQuality ReconstructionReference::measure(const SphereUnion& sphere
   q.union_mesh_triangles = static_cast<int64_t>(union_mesh.triangles.size());
 
   // Volumes.
-  const openvdb::FloatGrid::Ptr& solid = r.solid;
   q.solid_volume = r.solid_volume;
-  q.union_volume = level_set_volume(*u.grid);
-  if (u.grid->activeVoxelCount() > 0 && solid->activeVoxelCount() > 0) {
-    // The Copy variant leaves both inputs untouched (csgIntersection steals from its second
-    // argument and rewrites the first).
-    const openvdb::FloatGrid::Ptr inside = openvdb::tools::csgIntersectionCopy(*u.grid, *solid);
-    const double covered_volume = level_set_volume(*inside);
+  q.union_volume = u.grid->volume();
+  if (u.grid->active_voxels() > 0 && r.solid->active_voxels() > 0) {
+    const double covered_volume = u.grid->intersection(*r.solid)->volume();
     // |U \ Omega| = |U| - |U n Omega|, not the measure of csgDifferenceCopy(U, Omega): medial
     // balls touch the surface, and where the two boundaries coincide max(phi_U, -phi_Omega)
     // is a valley that only touches 0. levelSetVolume's smeared Dirac delta (3 voxels wide)

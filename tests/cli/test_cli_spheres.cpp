@@ -2,6 +2,7 @@
 // reconstruction and simplification report, determinism and bad input.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -123,6 +124,26 @@ TEST_F(SpheresCli, AnUnknownUnionMeshFormatFailsBeforeWritingAnything) {
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find(".ply"), std::string::npos) << r.err;
   EXPECT_FALSE(std::ifstream(xyzr).good()) << "the sphere file was written before the failure";
+}
+
+// OpenVDB sits in the level-set module (src/reconstruct/level_set.h), loaded by the union of
+// spheres only. Pointing MEDIAL_LEVEL_SET_MODULE at a missing file shows both halves: `points`
+// never loads it, and `spheres` fails with a message naming the module, writing nothing.
+TEST_F(SpheresCli, OnlyTheUnionLoadsTheLevelSetModule) {
+  const std::string missing = dir_.file("missing_level_set.so");
+  ASSERT_EQ(setenv("MEDIAL_LEVEL_SET_MODULE", missing.c_str(), 1), 0);
+  const std::string points = dir_.file("p.ply"), xyzr = dir_.file("s.txt");
+  const CliRun p = cli("points " + q(mesh_) + " --resolution 24 -q -o " + q(points));
+  const CliRun s = cli("spheres " + q(mesh_) + " --resolution 24 -q -o " + q(xyzr));
+  unsetenv("MEDIAL_LEVEL_SET_MODULE");
+  EXPECT_EQ(p.code, 0) << p.err;
+  EXPECT_TRUE(std::ifstream(points).good());
+  EXPECT_EQ(s.code, 4) << s.err;
+  EXPECT_NE(s.err.find("libmedial_level_set.so"), std::string::npos) << s.err;
+  EXPECT_NE(s.err.find(missing), std::string::npos) << s.err;
+  EXPECT_FALSE(std::ifstream(xyzr).good()) << "the sphere file was written before the failure";
+  // The module found beside the library gives the union again.
+  EXPECT_EQ(cli("spheres " + q(mesh_) + " --resolution 24 -q -o " + q(xyzr)).code, 0);
 }
 
 }  // namespace
