@@ -5,21 +5,28 @@
 // deterministic. Key and state share a slot: one cache line visit per access.
 #pragma once
 
+#include <sys/mman.h>
 #include <tbb/enumerable_thread_specific.h>
 
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
-#include <memory>
+#include <new>
+#include <type_traits>
 #include <vector>
 
 namespace medial::detail {
 
-// Value: its value-initialised (zeroed) state is the empty state, which clear() restores
-// (not thread-safe); its members are thread-safe.
+// Value: trivially constructible, its all-zero bytes are the empty state, which clear()
+// restores (not thread-safe); its members are thread-safe.
 template <typename Value>
 class ConcurrentKeyMap {
  public:
+  ConcurrentKeyMap() = default;
+  ConcurrentKeyMap(const ConcurrentKeyMap&) = delete;
+  ConcurrentKeyMap& operator=(const ConcurrentKeyMap&) = delete;
+  ~ConcurrentKeyMap() { release(); }
+
   // Empties the map, with room for `max_keys` distinct keys (open addressing at load
   // factor 1/2 at most). Clears only the slots used since the last reset (a caller's bound
   // is loose: the lattice's is 27 points a block where about 9 are distinct, and clearing
@@ -28,8 +35,7 @@ class ConcurrentKeyMap {
     size_t capacity = 16;
     while (capacity < 2 * max_keys) capacity *= 2;
     if (capacity > capacity_) {
-      slots_ = std::make_unique<Slot[]>(capacity);  // value-initialised: empty
-      capacity_ = capacity;
+      allocate(capacity);
       for (std::vector<size_t>& used : used_) used.clear();
       return;
     }
@@ -78,6 +84,27 @@ class ConcurrentKeyMap {
     std::atomic<uint64_t> key;
     Value value;
   };
+  // Default-initialising a Slot writes nothing, so the kernel's zero pages are empty slots.
+  static_assert(std::is_trivially_default_constructible_v<Slot> && std::is_trivially_destructible_v<Slot>);
+
+  // The table comes zeroed from the kernel, in transparent huge pages where the system allows
+  // them (madvise mode included), and its pages are touched by the threads that use them.
+  // A value-initialised new[] zeroed it serially instead, page fault by page fault: 32 MB
+  // and 0.1 s between the octree and the sampling on the torus at 256, with one core idle.
+  void allocate(size_t capacity) {
+    release();
+    const size_t bytes = capacity * sizeof(Slot);
+    void* memory = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (memory == MAP_FAILED) throw std::bad_alloc();
+    madvise(memory, bytes, MADV_HUGEPAGE);  // advice only: 4 KB pages if refused
+    slots_ = new (memory) Slot[capacity];
+    capacity_ = capacity;
+  }
+  void release() {
+    if (slots_ != nullptr) munmap(slots_, capacity_ * sizeof(Slot));
+    slots_ = nullptr;
+    capacity_ = 0;
+  }
 
   // splitmix64's finaliser: neighbouring lattice keys differ in few bits.
   static uint64_t mix(uint64_t x) {
@@ -86,7 +113,7 @@ class ConcurrentKeyMap {
     return x ^ (x >> 31);
   }
 
-  std::unique_ptr<Slot[]> slots_;
+  Slot* slots_ = nullptr;
   size_t capacity_ = 0;
   tbb::enumerable_thread_specific<std::vector<size_t>> used_;  // slots filled, per thread
 };

@@ -15,8 +15,8 @@ namespace medial::test {
 namespace {
 
 struct Claim {
-  std::atomic<int32_t> callers{0};
-  std::atomic<uint64_t> key{0};
+  std::atomic<int32_t> callers;  // no initialisers: the map's zero bytes are the empty state
+  std::atomic<uint64_t> key;
   void clear() {
     callers.store(0, std::memory_order_relaxed);
     key.store(0, std::memory_order_relaxed);
