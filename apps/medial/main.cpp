@@ -4,31 +4,64 @@
 #include <iostream>
 #include <vector>
 
-#if defined(__GLIBC__)
+#if defined(__GLIBC__) && defined(__linux__)
 #include <malloc.h>
+#include <unistd.h>
+
+#include <cstdlib>
 #endif
 
 #include "cli_support.h"
 
 namespace {
 
-// The pipeline allocates and frees large buffers stage after stage (per-level voxel lists,
-// per-batch evaluations, hits). glibc returns each to the kernel (mmap above a sliding
-// threshold, trimming the heap's top), and every reuse then faults its pages in again: 7 %
-// of a run on the three-hole torus at 256. Freed memory up to these sizes stays mapped
-// for reuse instead. A process-wide choice, so the CLI makes it, never the library.
+#if defined(__GLIBC__) && defined(__linux__)
+// The pipeline allocates and frees buffers of tens of MB stage after stage (voxel lists per
+// octree level, the shared lattice table, hits, feet). glibc's defaults hand each to the
+// kernel and back (mmap above a sliding threshold, trimming the heap's top), and every page
+// of every reuse faults in again, 4 KB at a time. Freed memory up to these sizes stays mapped
+// for reuse instead (7 % of a run on the three-hole torus at 256). A process-wide choice, so
+// the CLI makes it, never the library.
 void keep_freed_memory() {
-#if defined(__GLIBC__)
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
-#endif
 }
+
+// And in transparent huge pages: with hugetlb=1 glibc advises its heaps as huge pages (the
+// kernel's madvise mode, Debian's default); top_pad grows them 64 MB at a time, so they
+// fill whole huge pages; the thresholds, set from the start, keep even the first large
+// buffers in the heaps, and the heaps whole. Measured, 3 alternating runs on the three-hole
+// torus at 256 with 2 threads: 30 k -> 1.6 k page faults, wall 1.44 -> 1.29 s, user time
+// -9 % (fewer TLB misses). System time varies from run to run (0.04-0.37 s) with the
+// kernel's stock of free huge pages. Venus at 512 peaks at 892 MB (876 MB before).
+constexpr const char* kMallocTunables =
+    "glibc.malloc.hugetlb=1:glibc.malloc.top_pad=67108864:glibc.malloc.mmap_threshold=4294967296:"
+    "glibc.malloc.trim_threshold=4294967296";
+
+// glibc reads its tunables at process start only, so the program restarts itself once with
+// them set (about 1 ms). A GLIBC_TUNABLES already set (by the user, or by the restart) is
+// left alone, and a failed restart carries on untuned. The program's path is read, not
+// exec'd as /proc/self/exe, which under valgrind names valgrind's own tool.
+void restart_with_malloc_tunables(char** argv) {
+  if (std::getenv("GLIBC_TUNABLES") != nullptr) return;
+  char self[4096];
+  const ssize_t length = readlink("/proc/self/exe", self, sizeof(self) - 1);
+  if (length <= 0 || static_cast<size_t>(length) >= sizeof(self) - 1) return;
+  self[length] = '\0';
+  if (setenv("GLIBC_TUNABLES", kMallocTunables, 1) != 0) return;
+  execv(self, argv);
+  unsetenv("GLIBC_TUNABLES");
+}
+#endif
 
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace medial::cli;
+#if defined(__GLIBC__) && defined(__linux__)
+  restart_with_malloc_tunables(argv);
   keep_freed_memory();
+#endif
   CLI::App app{"medial: certified medial points and medial geometry of closed triangle meshes"};
   app.set_version_flag("--version", std::string("medial ") + MEDIAL_VERSION);
   app.require_subcommand(1);
