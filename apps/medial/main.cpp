@@ -65,7 +65,8 @@ int main(int argc, char** argv) {
   CLI::App app{"medial: certified medial points and medial geometry of closed triangle meshes"};
   app.set_version_flag("--version", std::string("medial ") + MEDIAL_VERSION);
   app.require_subcommand(1);
-  std::vector<Command> commands = {add_validate_command(app), add_points_command(app), add_spheres_command(app), add_curvature_command(app)};
+  std::vector<Command> commands = {add_validate_command(app), add_points_command(app),
+                                   add_spheres_command(app), add_curvature_command(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

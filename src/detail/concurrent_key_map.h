@@ -49,7 +49,9 @@ class ConcurrentKeyMap {
   }
 
   // Starts loading the key's first probe slot (a likely cache miss) ahead of operator[].
-  void prefetch(uint64_t key) const { __builtin_prefetch(&slots_[static_cast<size_t>(mix(key)) & (capacity_ - 1)], 1); }
+  void prefetch(uint64_t key) const {
+    __builtin_prefetch(&slots_[static_cast<size_t>(mix(key)) & (capacity_ - 1)], 1);
+  }
 
   // The key's state, or null if no call inserted it. Thread-safe against other finds; a
   // find concurrent with inserts may miss a key being inserted.

@@ -8,8 +8,10 @@
 // AVX2 against 36 ns for the scalar function's mispredicted branches (measured on 2 M
 // (point, triangle) pairs recorded from a max_planck_head run; docs/performance.md).
 //
-// The kernels are compiled twice, portable and with AVX2 (not FMA: a fused multiply-add
-// rounds differently), and the CPU picks once.
+// The kernels are compiled three times, portable, with AVX2 and with AVX-512 (two groups per
+// step; never FMA: a fused multiply-add rounds differently), and the CPU picks once. With
+// AVX-512 the scans run 1.7-1.9x faster than with AVX2 on this project's Zen 5 machine
+// (bench: TriangleTest/lanes, closest_point_candidates).
 #pragma once
 
 #include <array>
@@ -73,13 +75,15 @@ struct LaneKernels {
                      double radius2);
   // RangeTest for the 4 * group_count triangles of `lanes` (corner rows only) from c: out_d
   // gets sqrt(d^2), out_pass non-zero (all bits set) where the test holds, else 0.
-  void (*range_test)(const Vec3& c, const RangeTest& test, const double* lanes, size_t group_count, double* out_d,
-                     int64_t* out_pass);
-  const char* name;  // "avx2" or "portable"
+  void (*range_test)(const Vec3& c, const RangeTest& test, const double* lanes, size_t group_count,
+                     double* out_d, int64_t* out_pass);
+  const char* name;  // "avx512", "avx2" or "portable"
 };
 
-// The kernels this CPU runs fastest.
+// The kernels this CPU runs fastest: AVX-512, else AVX2, else portable.
 const LaneKernels& lane_kernels();
+// Every build this CPU can run, portable first (tests compare them all).
+std::vector<const LaneKernels*> supported_lane_kernels();
 // The portable ones, whatever the CPU (tests compare the two).
 const LaneKernels& portable_lane_kernels();
 

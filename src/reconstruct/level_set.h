@@ -50,8 +50,9 @@ class LevelSetBackend {
  public:
   virtual ~LevelSetBackend() = default;
   // The CSG union of the balls (ParticlesToLevelSet without radius limits: the caller has
-  // already dropped the balls too small to rasterize), with interior voxels collapsed into tiles. `dropped` counts the balls OpenVDB
-  // still skipped (its min/max counters); the caller treats any as an internal error.
+  // already dropped the balls too small to rasterize), interior voxels collapsed into tiles.
+  // `dropped` counts the balls OpenVDB still skipped (its min/max counters); the caller
+  // treats any as an internal error.
   virtual std::unique_ptr<LevelSetGrid> union_of_balls(const std::vector<Sphere>& balls, double voxel_size,
                                                        double half_width_voxels, int64_t& dropped) const = 0;
   // The solid bounded by a closed mesh (tools::meshToLevelSet, float coordinates).

@@ -44,7 +44,8 @@ const LevelSetBackend* load() {
     const LevelSetBackend* backend = entry != nullptr ? entry(kLevelSetAbi) : nullptr;
     if (backend != nullptr) return backend;  // never unloaded: OpenVDB stays for the process
     tried += "\n  " + file + ": " +
-             (entry == nullptr ? std::string("no ") + kLevelSetEntryName : std::string("built for another medial"));
+             (entry == nullptr ? std::string("no ") + kLevelSetEntryName
+                               : std::string("built for another medial"));
     dlclose(handle);
   }
   throw std::runtime_error(std::string("the union of spheres needs ") + kLevelSetModuleName +

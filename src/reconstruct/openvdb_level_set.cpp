@@ -90,7 +90,8 @@ class OpenVdbBackend final : public LevelSetBackend {
 
   std::unique_ptr<LevelSetGrid> union_of_balls(const std::vector<Sphere>& balls, double voxel_size,
                                                double half_width_voxels, int64_t& dropped) const override {
-    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(static_cast<float>(half_width_voxels * voxel_size));
+    openvdb::FloatGrid::Ptr grid =
+        openvdb::FloatGrid::create(static_cast<float>(half_width_voxels * voxel_size));
     grid->setTransform(openvdb::math::Transform::createLinearTransform(voxel_size));
     grid->setGridClass(openvdb::GRID_LEVEL_SET);
     dropped = 0;

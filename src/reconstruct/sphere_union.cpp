@@ -268,7 +268,8 @@ SphereUnion::SphereUnion(const std::vector<Sphere>& spheres, const Options& opti
   if (visits > kMaxVoxelVisits) {
     std::ostringstream msg;
     msg << "SphereUnion: voxel size " << options.voxel_size << " is too fine for these " << kept.size()
-        << " balls (" << visits << " voxel visits, limit " << kMaxVoxelVisits << "); use a coarser union grid";
+        << " balls (" << visits << " voxel visits, limit " << kMaxVoxelVisits
+        << "); use a coarser union grid";
     throw InvalidInputError(msg.str());
   }
 
@@ -357,7 +358,8 @@ ReconstructionQuality measure_reconstruction(const DistanceQuery& surface_query,
                                              const SphereUnion& sphere_union,
                                              const TriangleMesh& union_mesh) {
   const SphereUnion::Impl& u = sphere_union.impl();
-  return ReconstructionReference(surface_query, u.voxel_size, u.half_width_voxels).measure(sphere_union, union_mesh);
+  return ReconstructionReference(surface_query, u.voxel_size, u.half_width_voxels)
+      .measure(sphere_union, union_mesh);
 }
 
 ReconstructionQuality ReconstructionReference::measure(const SphereUnion& sphere_union,

@@ -30,9 +30,8 @@ double scalar_squared_distance(const Vec3& p, const Triangle& t) {
 
 bool same_bits(double x, double y) { return std::memcmp(&x, &y, sizeof x) == 0; }
 
-std::vector<const detail::LaneKernels*> kernels() {
-  return {&detail::portable_lane_kernels(), &detail::lane_kernels()};
-}
+// Every build this CPU runs (portable, AVX2, AVX-512), each against the scalar reference.
+std::vector<const detail::LaneKernels*> kernels() { return detail::supported_lane_kernels(); }
 
 // The range test of candidate lists (RangeTest), lane by lane, against the scalar test it
 // replaced, bit for bit in d and exactly in the verdict, with thresholds placed at the
