@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <cstring>
 #endif
 
 #include "cli_support.h"
@@ -39,11 +40,15 @@ constexpr const char* kMallocTunables =
     "glibc.malloc.trim_threshold=4294967296";
 
 // glibc reads its tunables at process start only, so the program restarts itself once with
-// them set (about 1 ms). A GLIBC_TUNABLES already set (by the user, or by the restart) is
-// left alone, and a failed restart carries on untuned. The program's path is read, not
-// exec'd as /proc/self/exe, which under valgrind names valgrind's own tool.
+// them set (about 15 ms: the libraries load again). A GLIBC_TUNABLES already set (by the
+// user, or by the restart) is left alone, and a failed restart carries on untuned. Nor does
+// it restart under valgrind (its preload is in LD_PRELOAD), which would let the new image
+// run unchecked.
 void restart_with_malloc_tunables(char** argv) {
   if (std::getenv("GLIBC_TUNABLES") != nullptr) return;
+  if (const char* preload = std::getenv("LD_PRELOAD"); preload != nullptr && std::strstr(preload, "vgpreload")) {
+    return;
+  }
   char self[4096];
   const ssize_t length = readlink("/proc/self/exe", self, sizeof(self) - 1);
   if (length <= 0 || static_cast<size_t>(length) >= sizeof(self) - 1) return;

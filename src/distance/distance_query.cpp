@@ -19,6 +19,7 @@
 #include <atomic>
 #include <cfloat>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <mutex>
 #include <string>
@@ -187,6 +188,24 @@ bool closest_callback(RTCPointQueryFunctionArguments* args) {
   return true;
 }
 
+// A reported triangle as one integer, (distance bits << 32) | triangle: for distances >= 0
+// (square roots, never -0 or NaN) the bits of a double order as the double does, so the
+// integers sort as the (distance, triangle) pairs they encode, with one comparison instead
+// of the pair's two (sorting the lists was 6 % of the head's run).
+__extension__ typedef unsigned __int128 RangeKey;
+inline RangeKey range_key(double distance, int32_t triangle) {
+  uint64_t bits;
+  std::memcpy(&bits, &distance, sizeof bits);
+  return (static_cast<RangeKey>(bits) << 32) | static_cast<uint32_t>(triangle);
+}
+inline double key_distance(RangeKey key) {
+  const auto bits = static_cast<uint64_t>(key >> 32);
+  double distance;
+  std::memcpy(&distance, &bits, sizeof distance);
+  return distance;
+}
+inline int32_t key_triangle(RangeKey key) { return static_cast<int32_t>(static_cast<uint32_t>(key)); }
+
 // The range callback tests the triangles Embree reports in batches of kPending: exact
 // distances four at a time (triangle_lanes.h) cost a sixth of one-by-one tests.
 constexpr size_t kPendingGroups = 16;
@@ -200,7 +219,7 @@ struct RangeSearch {
   const DistanceQuery::Impl* impl;
   Vec3 c;
   size_t max_count;
-  std::vector<std::pair<double, int32_t>>* out = nullptr;  // (distance, triangle)
+  std::vector<RangeKey>* out = nullptr;  // (distance, triangle) as range_key()
   bool overflow = false;
   // The radius (squared, with the rounding margin) and, for candidates(c, c_foot, reach),
   // the witness test: s = B(c), witness_d2 = (D(c) + margin)^2, reach = delta + margin.
@@ -227,7 +246,7 @@ void test_pending(RangeSearch& search) {
                                     search.pass.data());
   for (size_t k = 0; k < n; ++k) {
     if (!search.pass[k]) continue;
-    search.out->emplace_back(search.d[k], search.pending[k]);
+    search.out->push_back(range_key(search.d[k], search.pending[k]));
     if (search.out->size() > search.max_count) {
       search.overflow = true;
       return;
@@ -535,7 +554,7 @@ bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
   out.triangles.clear();
   out.distances.clear();
   out.lanes.clear();
-  thread_local std::vector<std::pair<double, int32_t>> found;  // scratch: no allocation per list
+  thread_local std::vector<RangeKey> found;  // scratch: no allocation per list
   found.clear();
   // Padded so that points a few ulps outside the ball still find their triangle.
   const double padded = radius + m.cull_margin;
@@ -555,10 +574,10 @@ bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
   out.distances.resize(count);
   out.lanes.resize((count + detail::kLanes - 1) / detail::kLanes * detail::kGroupDoubles);
   for (size_t k = 0; k < count; ++k) {
-    out.distances[k] = found[k].first;
-    out.triangles[k] = found[k].second;
+    out.distances[k] = key_distance(found[k]);
+    out.triangles[k] = key_triangle(found[k]);
     detail::set_lane(out.lanes.data() + (k / detail::kLanes) * detail::kGroupDoubles, k % detail::kLanes,
-                     m.rows[static_cast<size_t>(found[k].second)]);
+                     m.rows[static_cast<size_t>(out.triangles[k])]);
   }
   detail::pad_lanes(out.lanes, count);
   return true;

@@ -95,10 +95,14 @@ MEDIAL_LANES_INLINE bool any_lane(const LaneMask<W> m) {
   return any != 0;
 }
 
-// Whether some lane of a is below b.
+// Whether some lane of a is below b, or at most b.
 template <size_t W>
 MEDIAL_LANES_INLINE bool any_below(const Lane<W> a, double b) {
   return any_lane<W>(a < broadcast<W>(b));
+}
+template <size_t W>
+MEDIAL_LANES_INLINE bool any_at_most(const Lane<W> a, double b) {
+  return any_lane<W>(a <= broadcast<W>(b));
 }
 
 // Where `region` holds and no earlier region did, the closest point is (x, y, z). (No lambda:
@@ -242,6 +246,10 @@ MEDIAL_AVX512_ENTRY Lane<8> broadcast<8>(double x) {
 template <>
 MEDIAL_AVX512_ENTRY bool any_below<8>(const Lane<8> a, double b) {
   return _mm512_cmp_pd_mask(a, _mm512_set1_pd(b), _CMP_LT_OQ) != 0;
+}
+template <>
+MEDIAL_AVX512_ENTRY bool any_at_most<8>(const Lane<8> a, double b) {
+  return _mm512_cmp_pd_mask(a, _mm512_set1_pd(b), _CMP_LE_OQ) != 0;
 }
 
 template <>
@@ -418,6 +426,8 @@ MEDIAL_LANES_INLINE void closest_step(const Vec3& p, const CandidateSet& set, si
   const double* g = set.lanes.data() + (k / kLanes) * kGroupDoubles;
   if (group_beyond<V>(px, py, pz, g, best_d + margin)) return;
   const Lane<V> d2 = group_squared_distances<V>(px, py, pz, g);
+  // Only a lane at most the best can improve it (ties go to the lower index).
+  if (V > kLanes && !any_at_most<V>(d2, best_d2)) return;
   const size_t m = std::min(V, set.triangles.size() - k);
   for (size_t l = 0; l < m; ++l) {
     const int32_t t = set.triangles[k + l];
