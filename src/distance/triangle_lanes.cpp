@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
@@ -600,8 +601,18 @@ std::vector<const LaneKernels*> supported_lane_kernels() {
 }
 
 const LaneKernels& lane_kernels() {
-  static const LaneKernels& fastest = *supported_lane_kernels().back();
-  return fastest;
+  static const LaneKernels& chosen = [] () -> const LaneKernels& {
+    const std::vector<const LaneKernels*> supported = supported_lane_kernels();
+    // MEDIAL_LANES names a build to use instead of the fastest (to compare them on a CPU
+    // where 512-bit registers run at half rate); one this CPU lacks is ignored.
+    if (const char* name = std::getenv("MEDIAL_LANES"); name != nullptr) {
+      for (const LaneKernels* k : supported) {
+        if (std::strcmp(k->name, name) == 0) return *k;
+      }
+    }
+    return *supported.back();
+  }();
+  return chosen;
 }
 
 }  // namespace medial::detail

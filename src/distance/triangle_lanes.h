@@ -80,7 +80,9 @@ struct LaneKernels {
   const char* name;  // "avx512", "avx2" or "portable"
 };
 
-// The kernels this CPU runs fastest: AVX-512, else AVX2, else portable.
+// The kernels this CPU runs fastest: AVX-512, else AVX2, else portable; the environment
+// variable MEDIAL_LANES (avx512, avx2, portable) picks another the CPU supports. All give
+// the same bits.
 const LaneKernels& lane_kernels();
 // Every build this CPU can run, portable first (tests compare them all).
 std::vector<const LaneKernels*> supported_lane_kernels();
