@@ -551,6 +551,26 @@ void fill_holes(const DistanceQuery& query, const DetectResult& detect, const Me
 
 }  // namespace
 
+// v.resize(n), with the pages of new storage first touched by every thread: fresh memory
+// faults in (and is zeroed by the kernel) at its first write, and the serial resize of the
+// flagged voxels' 56-byte feet spent 57 ms so on the head at 256 with the other core idle.
+// The storage is the allocator's before resize() constructs the elements in it.
+template <typename T>
+void resize_touched(std::vector<T>& v, size_t n) {
+  v.reserve(n);
+  auto* bytes = reinterpret_cast<volatile unsigned char*>(v.data());
+  const size_t used = v.size() * sizeof(T), end = n * sizeof(T);
+  constexpr size_t kPage = 4096;
+  tbb::parallel_for(tbb::blocked_range<size_t>(used / kPage, (end + kPage - 1) / kPage, 64),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t page = r.begin(); page != r.end(); ++page) {
+                        const size_t at = std::max(page * kPage, used);
+                        if (at < end) bytes[at] = 0;
+                      }
+                    });
+  v.resize(n);
+}
+
 void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions& options,
                            const Tolerances& tolerances, const ProgressCallback& progress,
                            MedialPointsResult& result, tbb::enumerable_thread_specific<SampleCounts>& counts) {
@@ -617,10 +637,10 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
   });
   std::vector<const Flagged*>().swap(sources);
   tbb::parallel_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  detect.finest.resize(n_flagged);
-  detect.crossing.resize(n_flagged);
-  detect.corner_test.resize(n_flagged);
-  detect.centre_feet.resize(n_flagged);
+  resize_touched(detect.finest, n_flagged);
+  resize_touched(detect.crossing, n_flagged);
+  resize_touched(detect.corner_test, n_flagged);
+  resize_touched(detect.centre_feet, n_flagged);
   std::vector<uint8_t> sampled_flag(n_flagged);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n_flagged, 4096), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t k = r.begin(); k != r.end(); ++k) {
