@@ -4,6 +4,7 @@
 #include <cstring>
 #include <iomanip>
 #include <limits>
+#include <memory>
 
 #include "medial/curvature/medial_curvature.h"
 #include "medial/errors.h"
@@ -13,7 +14,6 @@
 
 namespace medial {
 
-using detail::write_le;
 
 void write_points_ply(std::ostream& out, const MedialPoints& points, PlyEncoding encoding,
                       const PointsPlyExtras& extras) {
@@ -47,6 +47,7 @@ void write_points_ply(std::ostream& out, const MedialPoints& points, PlyEncoding
   // 17 significant digits round-trip every double; the caller's precision is restored.
   const std::streamsize old_precision = out.precision();
   if (ascii) out << std::setprecision(17);
+  const auto binary = std::make_unique<detail::LittleEndianWriter>(out);  // 64 KB: not on the stack
   for (size_t n = 0; n < points.size(); ++n) {
     const Vec3& x = points.position[n];
     const Vec3& ua = points.spoke_a[n];
@@ -58,8 +59,8 @@ void write_points_ply(std::ostream& out, const MedialPoints& points, PlyEncoding
       for (double value : values) out << value << ' ';
       out << v[0] << ' ' << v[1] << ' ' << v[2];
     } else {
-      for (double value : values) write_le(out, value);
-      for (int32_t index : v) write_le(out, index);
+      for (double value : values) binary->put(value);
+      for (int32_t index : v) binary->put(index);
     }
     if (sheets) {
       const Vec3& N = points.normal[n];
@@ -69,9 +70,9 @@ void write_points_ply(std::ostream& out, const MedialPoints& points, PlyEncoding
         out << ' ' << N.x << ' ' << N.y << ' ' << N.z << ' ' << sheet << ' ' << int{rgb[0]} << ' ' << int{rgb[1]}
             << ' ' << int{rgb[2]};
       } else {
-        for (double value : {N.x, N.y, N.z}) write_le(out, value);
-        write_le(out, sheet);
-        out.write(reinterpret_cast<const char*>(rgb.data()), 3);
+        for (double value : {N.x, N.y, N.z}) binary->put(value);
+        binary->put(sheet);
+        binary->put_bytes(rgb.data(), 3);
       }
     }
     if (curvature) {
@@ -85,12 +86,13 @@ void write_points_ply(std::ostream& out, const MedialPoints& points, PlyEncoding
         for (double value : k) out << ' ' << value;
         for (uint8_t f : flags) out << ' ' << int{f};
       } else {
-        for (double value : k) write_le(out, value);
-        out.write(reinterpret_cast<const char*>(flags), 4);
+        for (double value : k) binary->put(value);
+        binary->put_bytes(flags, 4);
       }
     }
     if (ascii) out << '\n';
   }
+  binary->flush();
   out.precision(old_precision);
 }
 
