@@ -1,6 +1,7 @@
 // `medial points`: the output file, the report, exit codes, and never a half-written file.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -304,6 +305,30 @@ TEST_F(PointsCli, ReportQueriesAreConsistentSums) {
                     static_cast<double>(found),
                 1e-9 * per_point)
         << sampler;
+  }
+}
+
+// Neither the build of the distance kernels (MEDIAL_LANES: AVX-512, AVX2 or portable, each
+// the CPU supports) nor the CLI's restart with glibc's malloc tunables (skipped when
+// GLIBC_TUNABLES is set) changes a byte; a path with a space survives the restart.
+TEST_F(PointsCli, KernelBuildsAndTheMallocRestartDoNotChangeTheBytes) {
+  const std::string mesh = dir_.file("wall mesh.obj");
+  write_obj(make_cylindrical_wall(0.6, 1.0, 1.2, 48, 6, 2), mesh);
+  auto run = [&](const char* variable, const char* value, const std::string& name) {
+    const std::string out = dir_.file(name);
+    if (variable != nullptr) {
+      EXPECT_EQ(setenv(variable, value, 1), 0);
+    }
+    const CliRun r = cli("points " + q(mesh) + " --resolution 40 -q -o " + q(out));
+    if (variable != nullptr) unsetenv(variable);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return read_file(out);
+  };
+  const std::string reference = run(nullptr, nullptr, "default out.ply");
+  ASSERT_FALSE(reference.empty());
+  EXPECT_TRUE(run("GLIBC_TUNABLES", "glibc.malloc.hugetlb=0", "no restart.ply") == reference);
+  for (const char* lanes : {"portable", "avx2", "avx512"}) {
+    EXPECT_TRUE(run("MEDIAL_LANES", lanes, std::string(lanes) + ".ply") == reference) << lanes;
   }
 }
 
