@@ -27,13 +27,15 @@ class ConcurrentKeyMap {
   ConcurrentKeyMap& operator=(const ConcurrentKeyMap&) = delete;
   ~ConcurrentKeyMap() { release(); }
 
-  // Empties the map, with room for `max_keys` distinct keys (open addressing at load
-  // factor 1/2 at most). Clears only the slots used since the last reset (a caller's bound
-  // is loose: the lattice's is 27 points a block where about 9 are distinct, and clearing
-  // the whole table was serial time between batches). Not thread-safe.
-  void reset(size_t max_keys) {
+  // Empties the map, with room for `max_keys` distinct keys, at most, and sized for
+  // `expected_keys` at load factor 1/2 (open addressing: the table never fills, and probes
+  // stay short unless the bound is reached). Clears only the slots used since the last reset
+  // (a caller's bound is loose: the lattice's is 27 points a block where about 9 are
+  // distinct, and clearing the whole table was serial time between batches). Not
+  // thread-safe.
+  void reset(size_t max_keys, size_t expected_keys) {
     size_t capacity = 16;
-    while (capacity < 2 * max_keys) capacity *= 2;
+    while (capacity <= max_keys || capacity < 2 * expected_keys) capacity *= 2;
     if (capacity > capacity_) {
       allocate(capacity);
       for (std::vector<size_t>& used : used_) used.clear();

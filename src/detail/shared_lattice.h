@@ -18,8 +18,10 @@ namespace medial::detail {
 
 class SharedLattice {
  public:
-  // Room for `max_points` distinct points until the next reset.
-  void reset(size_t max_points) { points_.reset(max_points); }
+  // Room for `max_points` distinct points until the next reset, sized for `expected_points`
+  // (a table sized for the bound at load 1/2 was twice as large: more memory to zero and
+  // more cache misses).
+  void reset(size_t max_points, size_t expected_points) { points_.reset(max_points, expected_points); }
 
   // B(p) at lattice point `key` (position p): `closest(p)` for the first caller, the
   // others rebuild it from its triangle (DistanceQuery::closest_point_on), waiting for it

@@ -373,7 +373,7 @@ DetectResult detect_to_level(const DistanceQuery& query, const VoxelGrid& grid, 
       // B(c) of every centre and the corner spread test where it applies, then the rest of
       // the evaluation.
       if (families) {
-        shared_corners.reset(27 * (end - begin) / 8);
+        shared_corners.reset(27 * (end - begin) / 8, 12 * (end - begin) / 8);  // bound; expected
         tbb::parallel_for(tbb::blocked_range<size_t>(begin / 8, end / 8, 2), [&](const tbb::blocked_range<size_t>& r) {
           FamilyFeet feet(query, grid, level, options, salience, spread_angle, flux_spread_angle, shared_corners);
           for (size_t f = r.begin(); f != r.end(); ++f) {

@@ -44,6 +44,9 @@ namespace medial::detail {
 namespace {
 
 constexpr size_t kBatch = 1 << 15;
+// Distinct lattice points per searched block in a batch's table, about: a block has 27, and
+// before the sharing each point was computed 2.3 times on average (the bound stays 27).
+constexpr size_t kDistinctLatticePoints = 12;
 // Neighbour-guided passes after the lattice rays (fill_holes); each grows the sampled
 // sheets by up to one voxel.
 constexpr int kFillPasses = 2;
@@ -421,7 +424,7 @@ class HoleFiller {
 class VoxelSet {
  public:
   explicit VoxelSet(const std::vector<VoxelIndex>& voxels) {
-    map_.reset(voxels.size());
+    map_.reset(voxels.size(), voxels.size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, voxels.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
       for (size_t n = r.begin(); n != r.end(); ++n) map_[key(voxels[n])];
     });
@@ -596,7 +599,7 @@ void sample_lattice_blocks(const DistanceQuery& query, const MedialPointsOptions
     const size_t searched = static_cast<size_t>(
         std::count(detect.block_search.begin() + static_cast<std::ptrdiff_t>(begin),
                    detect.block_search.begin() + static_cast<std::ptrdiff_t>(end), uint8_t{1}));
-    shared.reset(27 * searched);
+    shared.reset(27 * searched, kDistinctLatticePoints * searched);
     tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 4), [&](const tbb::blocked_range<size_t>& r) {
       BlockSampler sampler(query, grid, options, tolerances, shared);
       SampleCounts& local = counts.local();

@@ -34,7 +34,7 @@ TEST(ConcurrentKeyMap, EachKeyHasOneSlotUnderConcurrentInsertion) {
   }
   detail::ConcurrentKeyMap<Claim> map;
   for (int round = 0; round < 2; ++round) {  // the second round proves reset() empties the map
-    map.reset(kKeys);
+    map.reset(kKeys, kKeys);
     std::atomic<size_t> firsts{0};
     tbb::task_arena arena(2);
     arena.execute([&] {
