@@ -30,7 +30,7 @@ class ConcurrentKeyMap {
   // Empties the map, with room for `max_keys` distinct keys, at most, and sized for
   // `expected_keys` at load factor 1/2 (open addressing: the table never fills, and probes
   // stay short unless the bound is reached). Clears only the slots used since the last reset
-  // (a caller's bound is loose: the lattice's is 27 points a block where about 9 are
+  // (a caller's bound is loose: the lattice's is 27 points a block where about 12 are
   // distinct, and clearing the whole table was serial time between batches). Not
   // thread-safe.
   void reset(size_t max_keys, size_t expected_keys) {

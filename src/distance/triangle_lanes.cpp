@@ -51,9 +51,8 @@ using LaneMask = typename Lanes<W>::M;
 
 #define MEDIAL_LANES_INLINE inline __attribute__((always_inline))
 
-// Row `row` of the group at g (W = 4), or of the groups at g and g + kGroupDoubles side by
-// side (W = 8: two 256-bit loads and an insert; a byte copy into the halves would go through
-// the stack).
+// Row `row` of the group at g. (Eight lanes, two groups side by side, have their own
+// loads and broadcasts with intrinsics below.)
 template <size_t W>
 MEDIAL_LANES_INLINE Lane<W> load(const double* g, size_t row);
 template <>
@@ -61,11 +60,6 @@ MEDIAL_LANES_INLINE Lane<4> load<4>(const double* g, size_t row) {
   Lane<4> v;
   std::memcpy(&v, g + row * kLanes, sizeof v);
   return v;
-}
-template <>
-MEDIAL_LANES_INLINE Lane<8> load<8>(const double* g, size_t row) {
-  const Lane<4> lo = load<4>(g, row), hi = load<4>(g + kGroupDoubles, row);
-  return __builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7);
 }
 
 // (Not 0 + x, which would turn -0 into +0.)
@@ -75,12 +69,6 @@ template <>
 MEDIAL_LANES_INLINE Lane<4> broadcast<4>(double x) {
   return Lane<4>{x, x, x, x};
 }
-#ifndef MEDIAL_X86_LANES
-template <>
-MEDIAL_LANES_INLINE Lane<8> broadcast<8>(double x) {
-  return Lane<8>{x, x, x, x, x, x, x, x};
-}
-#endif
 
 template <size_t W>
 MEDIAL_LANES_INLINE bool all_lanes(const LaneMask<W> m) {

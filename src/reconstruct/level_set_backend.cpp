@@ -12,8 +12,8 @@
 namespace medial::detail {
 namespace {
 
-// The directory of the file that holds this code: libmedial.so, or the program when the
-// library is linked statically. The module is installed and built beside libmedial.so.
+// The directory of libmedial.so, the file that holds this code: the module is built and
+// installed beside it.
 std::string own_directory() {
   Dl_info info{};
   if (dladdr(reinterpret_cast<void*>(&level_set_backend), &info) == 0 || info.dli_fname == nullptr) return {};

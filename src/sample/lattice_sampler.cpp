@@ -556,10 +556,14 @@ void fill_holes(const DistanceQuery& query, const DetectResult& detect, const Me
 
 // v.resize(n), with the pages of new storage first touched by every thread: fresh memory
 // faults in (and is zeroed by the kernel) at its first write, and the serial resize of the
-// flagged voxels' 56-byte feet spent 57 ms so on the head at 256 with the other core idle.
-// The storage is the allocator's before resize() constructs the elements in it.
+// flagged voxels' 56-byte feet spent 57 ms on that on the head at 256 with the other core
+// idle. The storage is the allocator's before resize() constructs the elements in it.
 template <typename T>
 void resize_touched(std::vector<T>& v, size_t n) {
+  if (n <= v.size()) {
+    v.resize(n);
+    return;
+  }
   v.reserve(n);
   auto* bytes = reinterpret_cast<volatile unsigned char*>(v.data());
   const size_t used = v.size() * sizeof(T), end = n * sizeof(T);
