@@ -80,7 +80,7 @@ target_include_directories(medial_level_set PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/
 target_compile_features(medial_level_set PRIVATE cxx_std_17)
 target_link_libraries(medial_level_set PRIVATE OpenVDB::openvdb TBB::tbb)
 # Default visibility: with hidden symbols the module's copies of OpenVDB's template statics
-# split from the library's, and openvdb::initialize() crashes.
+# split from libopenvdb's, and openvdb::initialize() crashes.
 set_target_properties(medial_level_set PROPERTIES
   PREFIX "lib" OUTPUT_NAME medial_level_set
   LIBRARY_OUTPUT_DIRECTORY $<TARGET_FILE_DIR:medial>)
