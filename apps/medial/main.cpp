@@ -44,7 +44,13 @@ constexpr const char* kMallocTunables =
 // user, or by the restart) is left alone, and a failed restart carries on untuned. Nor does
 // it restart under valgrind (its preload is in LD_PRELOAD), which would let the new image
 // run unchecked.
-void restart_with_malloc_tunables(char** argv) {
+// Only the commands that run the pipeline restart: `validate`, `--help` and `--version`
+// allocate little.
+void restart_with_malloc_tunables(int argc, char** argv) {
+  if (argc < 2 || (std::strcmp(argv[1], "points") != 0 && std::strcmp(argv[1], "spheres") != 0 &&
+                   std::strcmp(argv[1], "curvature") != 0)) {
+    return;
+  }
   if (std::getenv("GLIBC_TUNABLES") != nullptr) return;
   if (const char* preload = std::getenv("LD_PRELOAD"); preload != nullptr && std::strstr(preload, "vgpreload")) {
     return;
@@ -64,7 +70,7 @@ void restart_with_malloc_tunables(char** argv) {
 int main(int argc, char** argv) {
   using namespace medial::cli;
 #if defined(__GLIBC__) && defined(__linux__)
-  restart_with_malloc_tunables(argv);
+  restart_with_malloc_tunables(argc, argv);
   keep_freed_memory();
 #endif
   CLI::App app{"medial: certified medial points and medial geometry of closed triangle meshes"};
