@@ -40,12 +40,11 @@ constexpr const char* kMallocTunables =
     "glibc.malloc.trim_threshold=4294967296";
 
 // glibc reads its tunables at process start only, so the program restarts itself once with
-// them set (about 15 ms: the libraries load again). A GLIBC_TUNABLES already set (by the
-// user, or by the restart) is left alone, and a failed restart carries on untuned. Nor does
-// it restart under valgrind (its preload is in LD_PRELOAD), which would let the new image
-// run unchecked.
-// Only the commands that run the pipeline restart: `validate`, `--help` and `--version`
-// allocate little.
+// them set (about 15 ms: the libraries load again). Only the commands that run the pipeline
+// restart (`validate`, `--help` and `--version` allocate little). A GLIBC_TUNABLES already
+// set (by the user, or by the restart) is left alone, and a failed restart carries on
+// untuned. Nor does it restart under valgrind (its preload is in LD_PRELOAD), which would
+// let the new image run unchecked.
 void restart_with_malloc_tunables(int argc, char** argv) {
   if (argc < 2 || (std::strcmp(argv[1], "points") != 0 && std::strcmp(argv[1], "spheres") != 0 &&
                    std::strcmp(argv[1], "curvature") != 0)) {

@@ -10,20 +10,28 @@
 
 namespace medial::detail {
 
-inline void write_le(std::ostream& out, double v) {
+// The n low bytes of bits into out, least significant first.
+inline void store_le(uint64_t bits, size_t n, char* out) {
+  for (size_t i = 0; i < n; ++i) out[i] = static_cast<char>(static_cast<unsigned char>(bits >> (8 * i)));
+}
+
+inline uint64_t double_bits(double v) {
   static_assert(std::numeric_limits<double>::is_iec559, "PLY double is IEEE 754");
   uint64_t bits;
   std::memcpy(&bits, &v, 8);
-  unsigned char bytes[8];
-  for (int i = 0; i < 8; ++i) bytes[i] = static_cast<unsigned char>(bits >> (8 * i));
-  out.write(reinterpret_cast<const char*>(bytes), 8);
+  return bits;
+}
+
+inline void write_le(std::ostream& out, double v) {
+  char bytes[8];
+  store_le(double_bits(v), 8, bytes);
+  out.write(bytes, 8);
 }
 
 inline void write_le(std::ostream& out, int32_t v) {
-  const auto bits = static_cast<uint32_t>(v);
-  unsigned char bytes[4];
-  for (int i = 0; i < 4; ++i) bytes[i] = static_cast<unsigned char>(bits >> (8 * i));
-  out.write(reinterpret_cast<const char*>(bytes), 4);
+  char bytes[4];
+  store_le(static_cast<uint32_t>(v), 4, bytes);
+  out.write(bytes, 4);
 }
 
 inline void write_le(std::ostream& out, uint8_t v) { out.put(static_cast<char>(v)); }
@@ -34,12 +42,7 @@ inline void write_le(std::ostream& out, uint8_t v) { out.put(static_cast<char>(v
 class LittleEndianWriter {
  public:
   explicit LittleEndianWriter(std::ostream& out) : out_(out) {}
-  void put(double v) {
-    static_assert(std::numeric_limits<double>::is_iec559, "PLY double is IEEE 754");
-    uint64_t bits;
-    std::memcpy(&bits, &v, 8);
-    put_bits(bits, 8);
-  }
+  void put(double v) { put_bits(double_bits(v), 8); }
   void put(int32_t v) { put_bits(static_cast<uint32_t>(v), 4); }
   void put_bytes(const void* data, size_t n) {
     reserve(n);
@@ -58,7 +61,7 @@ class LittleEndianWriter {
   }
   void put_bits(uint64_t bits, size_t n) {
     reserve(n);
-    for (size_t i = 0; i < n; ++i) buffer_[size_ + i] = static_cast<char>(static_cast<unsigned char>(bits >> (8 * i)));
+    store_le(bits, n, buffer_ + size_);
     size_ += n;
   }
   std::ostream& out_;

@@ -551,8 +551,9 @@ const LaneKernels kAvx512{squared_distances_avx512, closest_avx512, any_closer_a
 TriangleRows triangle_rows(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& n) {
   const Vec3 centre = (a + b + c) / 3.0;
   const double radius = std::max({distance(a, centre), distance(b, centre), distance(c, centre)});
-  return {a.x, a.y, a.z, b.x,       b.y,      b.z,      c.x,      c.y,   c.z,
-          n.x, n.y, n.z, dot(n, a), centre.x, centre.y, centre.z, radius};
+  return {a.x, a.y, a.z, b.x, b.y, b.z, c.x, c.y, c.z,  // rows 0-8: the corners
+          n.x, n.y, n.z, dot(n, a),                     // 9-12: the plane
+          centre.x, centre.y, centre.z, radius};        // 13-16: the bounding sphere
 }
 
 void set_lane_corners(double* group, size_t lane, const TriangleRows& rows) {
@@ -589,7 +590,7 @@ std::vector<const LaneKernels*> supported_lane_kernels() {
 }
 
 const LaneKernels& lane_kernels() {
-  static const LaneKernels& chosen = [] () -> const LaneKernels& {
+  static const LaneKernels& chosen = []() -> const LaneKernels& {
     const std::vector<const LaneKernels*> supported = supported_lane_kernels();
     // MEDIAL_LANES names a build to use instead of the fastest (to compare them on a CPU
     // where 512-bit registers run at half rate); one this CPU lacks is ignored.
