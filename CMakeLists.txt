@@ -47,6 +47,7 @@ add_library(medial SHARED
   src/sample/medial_points.cpp
   src/sample/medial_candidate.cpp
   src/sample/lattice_sampler.cpp
+  src/sample/medial_curve_points.cpp
   src/output/write_points_ply.cpp
   src/output/atomic_file.cpp
   src/output/write_mesh.cpp
@@ -56,6 +57,10 @@ add_library(medial SHARED
   src/sheets/simplify_sheets.cpp
   src/curvature/medial_curvature.cpp
   src/curvature/map_curvature_to_mesh.cpp
+  src/curvature/canal_curvature.cpp
+  src/curvature/spoke_jet.cpp
+  src/curvature/boundary_curvature.cpp
+  src/curvature/jet_curvature.cpp
   src/reconstruct/sphere_union.cpp
   src/reconstruct/level_set_backend.cpp
   src/curvature/vertex_curvature.cpp

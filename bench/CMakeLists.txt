@@ -9,3 +9,13 @@ target_link_libraries(medial_microbench PRIVATE medial::medial benchmark::benchm
 target_include_directories(medial_microbench PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(medial_microbench PRIVATE MEDIAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 medial_set_warnings(medial_microbench)
+
+# The curvature bench (docs/curvature.md): every curvature method against closed forms on the
+# analytic solids of tests/support, whose truths do not use the library.
+add_executable(medial_curvature_bench curvature_accuracy.cpp
+               ${PROJECT_SOURCE_DIR}/tests/support/analytic_shapes.cpp
+               ${PROJECT_SOURCE_DIR}/tests/support/curvature_shapes.cpp
+               ${PROJECT_SOURCE_DIR}/tests/support/oracles.cpp)
+target_include_directories(medial_curvature_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(medial_curvature_bench PRIVATE medial::medial TBB::tbb)
+medial_set_warnings(medial_curvature_bench)

@@ -1,6 +1,7 @@
 // `medial curvature MESH -o OUT.ply`: per-vertex principal curvatures of the input mesh from
 // the medial points alone (Damon's radial shape operator), or by Rusinkiewicz's estimator,
 // coloured by curvature class on one scale for both (docs/curvature.md).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -10,13 +11,16 @@
 #include <utility>
 
 #include "cli_support.h"
+#include "medial/curvature/boundary_curvature.h"
 #include "medial/curvature/curvature_colour.h"
+#include "medial/curvature/jet_curvature.h"
 #include "medial/curvature/map_curvature_to_mesh.h"
 #include "medial/curvature/medial_curvature.h"
 #include "medial/curvature/rusinkiewicz_curvature.h"
 #include "medial/errors.h"
 #include "medial/output/write_curvature_ply.h"
 #include "medial/output/write_points_ply.h"
+#include "medial/sample/medial_curve_points.h"
 #include "medial_pipeline.h"
 
 namespace medial::cli {
@@ -32,6 +36,10 @@ struct CurvatureArgs {
   std::string derivative = "finite-difference";
   MedialCurvatureOptions curvature;
   CurvatureMapOptions map;
+  MedialCurveOptions curves;
+  CanalCurvatureOptions canal;
+  std::string map_estimator = "spoke-jet";
+  int32_t jet_degree = JetCurvatureOptions{}.degree;
 };
 
 std::vector<std::array<uint8_t, 3>> colours_of(const VertexCurvature& c, double cscale) {
@@ -41,7 +49,8 @@ std::vector<std::array<uint8_t, 3>> colours_of(const VertexCurvature& c, double 
 }
 
 // Per curvature class of the baseline: vertices, and both methods' mean k1, k2 there.
-nlohmann::json compare_json(const VertexCurvature& baseline, const MappedCurvature& medial, double cscale) {
+nlohmann::json compare_json(const VertexCurvature& baseline, const VertexCurvature& method,
+                            const std::vector<CurvatureSource>& source, double cscale) {
   struct Acc {
     int64_t n = 0, n_medial = 0;
     double k1 = 0, k2 = 0, mk1 = 0, mk2 = 0, dk1 = 0, dk2 = 0;
@@ -53,12 +62,12 @@ nlohmann::json compare_json(const VertexCurvature& baseline, const MappedCurvatu
     ++a.n;
     a.k1 += baseline.k1[v];
     a.k2 += baseline.k2[v];
-    if (medial.source[v] == CurvatureSource::None) continue;
+    if (source[v] == CurvatureSource::None) continue;
     ++a.n_medial;
-    a.mk1 += medial.curvature.k1[v];
-    a.mk2 += medial.curvature.k2[v];
-    a.dk1 += std::abs(medial.curvature.k1[v] - baseline.k1[v]);
-    a.dk2 += std::abs(medial.curvature.k2[v] - baseline.k2[v]);
+    a.mk1 += method.k1[v];
+    a.mk2 += method.k2[v];
+    a.dk1 += std::abs(method.k1[v] - baseline.k1[v]);
+    a.dk2 += std::abs(method.k2[v] - baseline.k2[v]);
   }
   nlohmann::json classes = nlohmann::json::object();
   for (int c = 0; c < 6; ++c) {
@@ -67,11 +76,11 @@ nlohmann::json compare_json(const VertexCurvature& baseline, const MappedCurvatu
     const double n = static_cast<double>(a.n), m = static_cast<double>(std::max<int64_t>(a.n_medial, 1));
     classes[curvature_class_name(static_cast<CurvatureClass>(c))] = {
         {"vertices", a.n},
-        {"vertices_with_medial_curvature", a.n_medial},
+        {"vertices_with_a_value", a.n_medial},
         {"rusinkiewicz_mean_k1", a.k1 / n},
         {"rusinkiewicz_mean_k2", a.k2 / n},
-        {"medial_mean_k1", a.mk1 / m},
-        {"medial_mean_k2", a.mk2 / m},
+        {"method_mean_k1", a.mk1 / m},
+        {"method_mean_k2", a.mk2 / m},
         {"mean_abs_difference_k1", a.dk1 / m},
         {"mean_abs_difference_k2", a.dk2 / m}};
   }
@@ -82,11 +91,15 @@ int run_curvature(const CurvatureArgs& args) {
   const auto t_start = std::chrono::steady_clock::now();
   const auto thread_limit = limit_threads(args.medial.threads);
   const bool medial_method = args.method == "medial";
+  const bool jet_method = args.method == "jet";
   MedialCurvatureOptions curvature_options = args.curvature;
   curvature_options.derivative =
       args.derivative == "least-squares" ? SpokeDerivative::LeastSquares : SpokeDerivative::FiniteDifference;
   curvature_options.validate();
-  args.map.validate();
+  CurvatureMapOptions map_options = args.map;
+  map_options.estimator =
+      args.map_estimator == "side-average" ? CurvatureMapEstimator::SideAverage : CurvatureMapEstimator::SpokeJet;
+  map_options.validate();
   if (!medial_method && !args.points_path.empty()) {
     throw InvalidInputError("--points needs --method medial (the baseline computes no medial points)");
   }
@@ -108,27 +121,56 @@ int run_curvature(const CurvatureArgs& args) {
   const double feature_size = curvature_feature_size(baseline, mesh);
   const double cscale = curvature_colour_scale(feature_size);
 
-  std::optional<MedialCurvature> medial;
-  std::optional<MappedCurvature> mapped;
-  double medial_s = 0.0, map_s = 0.0;
+  std::optional<BoundaryCurvature> boundary;
+  const MedialCurvature* medial = nullptr;
+  const MedialCurvePoints* curves = nullptr;
+  const CanalCurvature* canal = nullptr;
+  const MappedCurvature* mapped = nullptr;
   if (medial_method) {
-    t0 = std::chrono::steady_clock::now();
-    medial = medial_curvature(run->result.points, run->sheets, run->result.voxel_size, curvature_options,
-                              median_edge_length(mesh));
-    medial_s = seconds_since(t0);
-    t0 = std::chrono::steady_clock::now();
-    mapped = map_curvature_to_mesh(mesh, *medial, args.map);
-    map_s = seconds_since(t0);
+    BoundaryCurvatureOptions options;
+    options.medial = curvature_options;
+    options.curves = args.curves;
+    options.canal = args.canal;
+    options.map = map_options;
+    boundary = boundary_curvature(*run->query, run->result, run->sheets, options);
+    medial = &boundary->medial;
+    curves = &boundary->curves;
+    canal = &boundary->canal;
+    mapped = &boundary->mapped;
   }
+  // The scale-matched surface baseline: a jet over the spoke jet's own ball.
+  std::optional<VertexCurvature> jet;
+  std::vector<CurvatureSource> jet_source;
+  JetCurvatureOptions jet_options;
+  double jet_s = 0.0;
+  if (jet_method) {
+    const BoundingBox box = bounding_box(mesh);
+    const double h = args.medial.voxel_size ? *args.medial.voxel_size
+                                            : make_voxel_grid(box, args.medial.options.resolution).voxel_size;
+    jet_options.radius = map_options.jet_radius ? *map_options.jet_radius : map_options.jet_radius_rel_voxel * h;
+    jet_options.degree = args.jet_degree;
+    t0 = std::chrono::steady_clock::now();
+    jet = jet_curvature(mesh, jet_options);
+    jet_s = seconds_since(t0);
+    jet_source.resize(mesh.vertices.size());
+    for (size_t v = 0; v < jet_source.size(); ++v) {
+      jet_source[v] = std::isnan(jet->k1[v]) ? CurvatureSource::None : CurvatureSource::Measured;
+    }
+  }
+  const double medial_s = boundary ? boundary->medial_s : 0.0;
+  const double curves_s = boundary ? boundary->curves_s : 0.0;
+  const double map_s = boundary ? boundary->map_s : 0.0;
 
   t0 = std::chrono::steady_clock::now();
-  const VertexCurvature& result = mapped ? mapped->curvature : baseline;
+  const VertexCurvature& result = mapped ? mapped->curvature : jet ? *jet : baseline;
   const std::vector<CurvatureSource> source =
-      mapped ? mapped->source : std::vector<CurvatureSource>(mesh.vertices.size(), CurvatureSource::Measured);
+      mapped ? mapped->source
+      : jet  ? jet_source
+             : std::vector<CurvatureSource>(mesh.vertices.size(), CurvatureSource::Measured);
   write_curvature_ply(args.output_path, mesh, result, source, colours_of(result, cscale));
   if (!args.points_path.empty()) {
     PointsPlyExtras extras;
-    extras.curvature = &*medial;
+    extras.curvature = medial;
     std::vector<std::array<uint8_t, 3>> point_colours;
     if (args.points_colour == "curvature") {
       // Each point coloured by the class of its a side (its b side where a is not valid).
@@ -155,6 +197,16 @@ int run_curvature(const CurvatureArgs& args) {
     report["parameters"]["feature_size"] = feature_size;
     report["parameters"]["colour_scale"] = cscale;
     report["times_s"]["rusinkiewicz"] = baseline_s;
+    if (jet) {
+      int64_t none = 0;
+      for (CurvatureSource c : jet_source) none += c == CurvatureSource::None ? 1 : 0;
+      report["parameters"]["jet_radius"] = jet_options.radius;
+      report["parameters"]["jet_degree"] = jet_options.degree;
+      report["mesh_curvature"] = {{"measured_vertices", static_cast<int64_t>(jet_source.size()) - none},
+                                  {"unreached_vertices", none}};
+      report["compare"] = compare_json(baseline, *jet, jet_source, cscale);
+      report["times_s"]["jet"] = jet_s;
+    }
     if (medial) {
       nlohmann::json sides;
       for (const auto& [name, side] : {std::pair<const char*, const BoundarySide*>{"a", &medial->a}, {"b", &medial->b}}) {
@@ -167,28 +219,45 @@ int run_curvature(const CurvatureArgs& args) {
       report["parameters"]["smoothing_sigma"] = medial->smoothing_sigma;
       report["parameters"]["step"] = medial->step;
       report["parameters"]["derivative"] = args.derivative;
+      report["parameters"]["map_estimator"] = args.map_estimator;
+      report["parameters"]["spoke_jet_radius"] = mapped->jet_radius;
       report["medial_curvature"] = {{"sides", sides}, {"boundary_samples", mapped->samples}};
+      report["medial_curves"] = {{"points", static_cast<int64_t>(curves->size())},
+                                 {"fan_voxels", curves->fan_voxels},
+                                 {"tube_vertices", canal->tube_vertices},
+                                 {"cap_vertices", canal->cap_vertices}};
       report["mesh_curvature"] = {{"measured_vertices", mapped->measured},
+                                  {"curve_vertices", mapped->curve},
                                   {"propagated_vertices", mapped->propagated},
                                   {"unreached_vertices", mapped->unreached},
                                   {"sphere_cap_vertices", mapped->sphere_cap},
                                   {"sphere_caps_skipped", mapped->caps_skipped},
                                   {"propagation_rings", mapped->rings}};
-      report["compare"] = compare_json(baseline, *mapped, cscale);
+      report["compare"] = compare_json(baseline, mapped->curvature, mapped->source, cscale);
       report["times_s"]["medial_curvature"] = medial_s;
+      report["times_s"]["medial_curves"] = curves_s;
       report["times_s"]["map_to_mesh"] = map_s;
     }
     write_report(args.medial.report_path, std::move(report), write_s, total_s);
   }
 
+  // Never silent: vertices without an estimate are NaN in the output, and many of them is
+  // worth a warning even under --quiet (stderr, not the summary).
+  const auto without = static_cast<int64_t>(std::count(source.begin(), source.end(), CurvatureSource::None));
+  if (without * 100 > static_cast<int64_t>(mesh.vertices.size())) {
+    std::fprintf(stderr,
+                 "medial curvature: warning: %lld of %zu vertices (%.1f %%) have no estimate (NaN k1, k2, source 0)\n",
+                 static_cast<long long>(without), mesh.vertices.size(),
+                 100.0 * static_cast<double>(without) / static_cast<double>(mesh.vertices.size()));
+  }
   if (!args.medial.quiet) {
     if (run) {
       print_medial_summary(*run, args.medial);
-      std::printf("medial curvature: %lld + %lld valid sides; mesh: %lld vertices measured, %lld propagated, %lld "
-                  "unreached\n",
+      std::printf("medial curvature: %lld + %lld valid sides, %zu curve points; mesh: %lld vertices measured, %lld "
+                  "on medial curves, %lld propagated, %lld without an estimate (NaN)\n",
                   static_cast<long long>(medial->a.valid()), static_cast<long long>(medial->b.valid()),
-                  static_cast<long long>(mapped->measured), static_cast<long long>(mapped->propagated),
-                  static_cast<long long>(mapped->unreached));
+                  curves->size(), static_cast<long long>(mapped->measured), static_cast<long long>(mapped->curve),
+                  static_cast<long long>(mapped->propagated), static_cast<long long>(mapped->unreached));
     }
     std::printf("%.2f s, peak %.0f MiB; wrote %s%s%s\n", total_s,
                 static_cast<double>(peak_memory_bytes()) / (1024.0 * 1024.0), args.output_path.c_str(),
@@ -205,11 +274,29 @@ Command add_curvature_command(CLI::App& parent) {
   const CurvatureMapOptions map_defaults;
   CLI::App* app = parent.add_subcommand(
       "curvature", "Principal curvatures of the mesh from its medial points (or Rusinkiewicz's estimator), as PLY");
-  add_medial_options(app, args->medial);
+  MedialPointsOptions points_defaults;
+  points_defaults.min_object_angle = kCurvatureMinObjectAngle;
+  add_medial_options(app, args->medial, points_defaults);
   app->add_option("-o,--output", args->output_path, "Output PLY: the mesh with per-vertex curvature")->required();
-  app->add_option("--method", args->method, "medial (Damon's radial shape operator) or rusinkiewicz (the baseline)")
+  app->add_option("--method", args->method,
+                  "medial (from the medial points alone), jet (a cubic jet of the mesh over the medial method's "
+                  "ball: the scale-matched baseline) or rusinkiewicz (the 1-ring baseline)")
       ->default_val(args->method)
-      ->check(CLI::IsMember({"medial", "rusinkiewicz"}));
+      ->check(CLI::IsMember({"medial", "jet", "rusinkiewicz"}));
+  app->add_option("--map", args->map_estimator,
+                  "How vertices are measured from the medial points: spoke-jet (a quartic jet of the spokes' feet) "
+                  "or side-average (the radial shape operator's tensors, averaged)")
+      ->default_val(args->map_estimator)
+      ->check(CLI::IsMember({"spoke-jet", "side-average"}));
+  app->add_option("--jet-radius-rel-voxel", args->map.jet_radius_rel_voxel,
+                  "rho of the spoke jet (and of --method jet) as a multiple of h")
+      ->default_val(map_defaults.jet_radius_rel_voxel)
+      ->check(CLI::Range(1.0, 256.0));
+  app->add_option("--jet-radius", args->map.jet_radius, "rho of the spoke jet and of --method jet, model units")
+      ->check(CLI::PositiveNumber);
+  app->add_option("--jet-degree", args->jet_degree, "Degree of --method jet's height function (2 or 3)")
+      ->default_val(args->jet_degree)
+      ->check(CLI::IsMember({2, 3}));
   app->add_option("--points", args->points_path, "Also write the medial points with both sides' curvatures (PLY)");
   app->add_option("--points-colour", args->points_colour, "Colour the points by sheet or by curvature class")
       ->default_val(args->points_colour)

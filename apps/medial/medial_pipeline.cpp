@@ -42,8 +42,8 @@ nlohmann::json mesh_json(const PreparedMesh& prepared, const std::string& path) 
 
 }  // namespace
 
-void add_medial_options(CLI::App* app, MedialArgs& args) {
-  const MedialPointsOptions defaults;
+void add_medial_options(CLI::App* app, MedialArgs& args, const MedialPointsOptions& defaults) {
+  args.options = defaults;
   const SheetOptions sheet_defaults;
   app->add_option("mesh", args.mesh_path, "Input mesh (OBJ, OFF, PLY, STL, ...)")->required();
   auto* resolution = app->add_option("--resolution", args.options.resolution,

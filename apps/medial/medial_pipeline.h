@@ -35,7 +35,9 @@ struct MedialArgs {
 
 // Adds MESH, the medial point and sheet options, --threads, --report and --quiet to `app`,
 // with defaults from default-constructed option structs.
-void add_medial_options(CLI::App* app, MedialArgs& args);
+// `defaults` gives the --help defaults and the values args starts from (a subcommand may
+// differ from MedialPointsOptions' own, as curvature does for min_object_angle).
+void add_medial_options(CLI::App* app, MedialArgs& args, const MedialPointsOptions& defaults = {});
 
 // What the shared stages produced, with their timings.
 struct MedialRun {

@@ -72,11 +72,12 @@ double curvature_saturation(double k1, double k2, double cscale) {
 }
 
 std::array<uint8_t, 3> curvature_colour(double k1, double k2, double cscale) {
+  if (std::isnan(k1) || std::isnan(k2)) return {128, 128, 128};  // no estimate: grey, not flat white
   double h = curvature_hue(k1, k2);
   const double s = curvature_saturation(k1, k2, cscale);
   const double v = 1.0;
   // trimesh2 Color::hsv (Foley & van Dam, single hexcone).
-  if (!(s > 0.0)) return {to_byte(v), to_byte(v), to_byte(v)};  // flat, or NaN input
+  if (!(s > 0.0)) return {to_byte(v), to_byte(v), to_byte(v)};  // flat
   h = std::fmod(h, 2.0 * kPi);
   if (h < 0.0) h += 2.0 * kPi;
   h /= kPi / 3.0;

@@ -3,9 +3,12 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <memory>
 #include <cmath>
+#include <limits>
 
 #include "detail/cell_index.h"
+#include "medial/curvature/spoke_jet.h"
 #include "medial/errors.h"
 
 namespace medial {
@@ -33,9 +36,10 @@ std::vector<BoundarySample> boundary_samples(const MedialCurvature& medial) {
 // Samples hashed into cubic cells of edge `cell`: a ball of radius <= cell lies in the 27
 // cells around its centre's (the index's wrap-around only adds candidates, which the
 // distance test drops).
+template <typename Sample>
 class SampleGrid {
  public:
-  SampleGrid(const std::vector<BoundarySample>& samples, double cell)
+  SampleGrid(const std::vector<Sample>& samples, double cell)
       : cell_(cell), index_(samples.size(), [&](size_t n) { return cell_of(samples[n].point); }) {}
   template <typename Visit>
   void for_each_near(const Vec3& p, Visit&& visit) const {
@@ -79,13 +83,27 @@ void CurvatureMapOptions::validate() const {
   if (!(sigma_rel_sigma > 0.0 && sigma_rel_sigma <= 64.0)) throw InvalidInputError("sigma_rel_sigma must be in (0, 64]");
   if (!(min_normal_dot > -1.0 && min_normal_dot < 1.0)) throw InvalidInputError("min_normal_dot must be in (-1, 1)");
   if (max_propagation_rings < 0) throw InvalidInputError("max_propagation_rings must be >= 0");
+  if (jet_radius && !(*jet_radius > 0.0 && std::isfinite(*jet_radius))) {
+    throw InvalidInputError("jet_radius must be positive (model units)");
+  }
+  if (!(jet_radius_rel_voxel >= 1.0 && jet_radius_rel_voxel <= 256.0)) {
+    throw InvalidInputError("jet_radius_rel_voxel must be in [1, 256]");
+  }
+  if (!(jet_radius_rel_edge >= 0.0 && jet_radius_rel_edge <= 256.0)) {
+    throw InvalidInputError("jet_radius_rel_edge must be in [0, 256]");
+  }
+  if (!(jet_radius_max_rel_voxel >= 1.0 && jet_radius_max_rel_voxel <= 256.0)) {
+    throw InvalidInputError("jet_radius_max_rel_voxel must be in [1, 256]");
+  }
+  if (jet_degree < 2 || jet_degree > 4) throw InvalidInputError("jet_degree must be 2, 3 or 4");
+  if (!(jet_min_spread >= 0.0 && jet_min_spread < 1.0)) throw InvalidInputError("jet_min_spread must be in [0, 1)");
   if (!(cap_tolerance_rel_sigma >= 0.0 && cap_tolerance_rel_sigma <= 64.0)) {
     throw InvalidInputError("cap_tolerance_rel_sigma must be in [0, 64]");
   }
 }
 
 MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurvature& medial,
-                                      const CurvatureMapOptions& options) {
+                                      const CurvatureMapOptions& options, const CanalCurvature* canal) {
   options.validate();
   const double smoothing = medial.smoothing_sigma;
   if (!(smoothing > 0.0 && std::isfinite(smoothing))) {
@@ -99,34 +117,27 @@ MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurv
   const std::vector<double> areas = point_areas(mesh);
 
   const std::vector<BoundarySample> samples = boundary_samples(medial);
-  const SampleGrid grid(samples, radius);
+  const SampleGrid<BoundarySample> grid(samples, radius);
+  const double h = medial.voxel_size;
+  std::unique_ptr<SpokeJet> jet;
+  if (options.estimator == CurvatureMapEstimator::SpokeJet) {
+    if (!(h > 0.0 && std::isfinite(h))) throw InvalidInputError("map_curvature_to_mesh: the medial curvature has no voxel size");
+    SpokeJetOptions jo;
+    const double edge_term =
+        std::min(options.jet_radius_rel_edge * median_edge_length(mesh), options.jet_radius_max_rel_voxel * h);
+    jo.radius = options.jet_radius ? *options.jet_radius : std::max(options.jet_radius_rel_voxel * h, edge_term);
+    jo.degree = options.jet_degree;
+    jo.min_normal_dot = options.min_normal_dot;
+    jo.min_spread = options.jet_min_spread;
+    jet = std::make_unique<SpokeJet>(medial, jo);
+  }
   MappedCurvature out;
   out.samples = static_cast<int64_t>(samples.size());
+  out.jet_radius = jet ? jet->radius() : 0.0;
   out.source.assign(n_vertices, CurvatureSource::None);
   std::vector<Tensor> tensor(n_vertices);
 
-  // Measured: the weighted average of nearby samples in the vertex's frame.
-  const double radius2 = radius * radius, inv_two_sigma2 = 1.0 / (2.0 * sigma * sigma);
-  tbb::parallel_for(size_t{0}, n_vertices, [&](size_t v) {
-    const Vec3 p = mesh.vertices[v];
-    const Vec3 n = normals[v];
-    if (norm(n) == 0.0) return;
-    TensorMean mean;
-    grid.for_each_near(p, [&](int32_t s) {
-      const BoundarySample& b = samples[s];
-      const Vec3 d = b.point - p;
-      const double d2 = dot(d, d);
-      const double agree = dot(b.normal, n);
-      if (d2 > radius2 || agree <= options.min_normal_dot) return;
-      mean.add(std::exp(-d2 * inv_two_sigma2) * agree, project_curvature(b.frame, b.k1, 0.0, b.k2, frames[v]));
-    });
-    if (!mean.empty()) {
-      tensor[v] = mean.mean();
-      out.source[v] = CurvatureSource::Measured;
-    }
-  });
-
-  // Propagated: ring by ring over the 1-ring graph.
+  // The 1-ring graph, for the components and the propagation.
   std::vector<std::vector<int32_t>> neighbours(n_vertices);
   for (const auto& t : mesh.triangles) {
     for (int c = 0; c < 3; ++c) {
@@ -138,56 +149,35 @@ MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurv
     std::sort(list.begin(), list.end());
     list.erase(std::unique(list.begin(), list.end()), list.end());
   }
-  for (int32_t ring = 1; ring <= options.max_propagation_rings; ++ring) {
-    std::vector<size_t> front;
-    for (size_t v = 0; v < n_vertices; ++v) {
-      if (out.source[v] != CurvatureSource::None || norm(normals[v]) == 0.0) continue;
-      for (int32_t u : neighbours[v]) {
-        if (out.source[u] != CurvatureSource::None) {
-          front.push_back(v);
-          break;
-        }
-      }
-    }
-    if (front.empty()) break;
-    std::vector<TensorMean> filled(front.size());
-    tbb::parallel_for(size_t{0}, front.size(), [&](size_t f) {
-      const size_t v = front[f];
-      for (int32_t u : neighbours[v]) {
-        if (out.source[u] == CurvatureSource::None) continue;
-        filled[f].add(areas[u], project_curvature(frames[u], tensor[u].ku, tensor[u].kuv, tensor[u].kv, frames[v]));
-      }
-    });
-    for (size_t f = 0; f < front.size(); ++f) {
-      if (filled[f].empty()) continue;  // neighbours of zero area only: leave it
-      tensor[front[f]] = filled[f].mean();
-      out.source[front[f]] = CurvatureSource::Propagated;
-    }
-    out.rings = ring;
-  }
-
-  // Sphere caps: a connected component of the mesh without any measured or propagated vertex
-  // (so no sample anywhere on it) whose vertices all lie on one medial ball.
+  // Sphere caps first: a connected component whose vertices all lie on one medial ball (a
+  // sphere, whose medial locus is its centre) takes that ball's curvature, exact for the
+  // union of spheres, before any sample: the samples there come from the facets' own bisector
+  // sheets. A component whose vertices are not equidistant from their centroid (within twice
+  // the tolerance) is no sphere and is passed over without the search over the balls.
   const double cap_tolerance = options.cap_tolerance_rel_sigma * smoothing;
-  const bool any_unreached = std::any_of(out.source.begin(), out.source.end(),
-                                        [](CurvatureSource s) { return s == CurvatureSource::None; });
-  std::vector<int32_t> component(any_unreached ? n_vertices : 0, -1);
-  for (size_t seed = 0; any_unreached && seed < n_vertices && cap_tolerance > 0.0; ++seed) {
+  std::vector<int32_t> component(n_vertices, -1);
+  for (size_t seed = 0; seed < n_vertices && cap_tolerance > 0.0; ++seed) {
     if (component[seed] >= 0) continue;
     std::vector<size_t> members{seed};
     component[seed] = static_cast<int32_t>(seed);
-    bool reached = false;
     for (size_t k = 0; k < members.size(); ++k) {
-      const size_t v = members[k];
-      reached = reached || out.source[v] != CurvatureSource::None;
-      for (int32_t u : neighbours[v]) {
+      for (int32_t u : neighbours[members[k]]) {
         if (component[u] < 0) {
           component[u] = static_cast<int32_t>(seed);
           members.push_back(static_cast<size_t>(u));
         }
       }
     }
-    if (reached) continue;
+    Vec3 centroid{};
+    for (size_t v : members) centroid += mesh.vertices[v];
+    centroid = centroid * (1.0 / static_cast<double>(members.size()));
+    double nearest = INFINITY, farthest = 0.0;
+    for (size_t v : members) {
+      const double d = distance(mesh.vertices[v], centroid);
+      nearest = std::min(nearest, d);
+      farthest = std::max(farthest, d);
+    }
+    if (farthest - nearest > 2.0 * cap_tolerance) continue;
     if (static_cast<double>(members.size()) * static_cast<double>(medial.center.size()) > 2e8) {
       out.caps_skipped = true;
       continue;
@@ -220,16 +210,94 @@ MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurv
     }
   }
 
+
+  if (canal && canal->part.size() != n_vertices) {
+    throw InvalidInputError("map_curvature_to_mesh: the canal curvature does not match the mesh's vertices");
+  }
+  // Measured: the weighted average of nearby samples in the vertex's frame; on a medial
+  // curve's balls, the canal surface.
+  const double radius2 = radius * radius, inv_two_sigma2 = 1.0 / (2.0 * sigma * sigma);
+  tbb::parallel_for(size_t{0}, n_vertices, [&](size_t v) {
+    const Vec3 p = mesh.vertices[v];
+    const Vec3 n = normals[v];
+    if (norm(n) == 0.0 || out.source[v] != CurvatureSource::None) return;  // no normal, or a sphere cap
+    if (canal && canal->part[v] != CanalPart::None) {
+      const PrincipalCurvatures& pc = canal->curvature[v];
+      const auto t = project_curvature({pc.d1, pc.d2, canal->normal[v]}, pc.k1, 0.0, pc.k2, frames[v]);
+      tensor[v] = {t[0], t[1], t[2]};
+      out.source[v] = CurvatureSource::Curve;
+      return;
+    }
+    if (jet) {
+      Vec3 fitted_normal;
+      const std::optional<PrincipalCurvatures> pc = jet->at(p, n, fitted_normal);
+      if (pc) {
+        const auto t = project_curvature({pc->d1, pc->d2, fitted_normal}, pc->k1, 0.0, pc->k2, frames[v]);
+        tensor[v] = {t[0], t[1], t[2]};
+        out.source[v] = CurvatureSource::Measured;
+      }
+      return;
+    }
+    TensorMean mean;
+    grid.for_each_near(p, [&](int32_t s) {
+      const BoundarySample& b = samples[s];
+      const Vec3 d = b.point - p;
+      const double d2 = dot(d, d);
+      const double agree = dot(b.normal, n);
+      if (d2 > radius2 || agree <= options.min_normal_dot) return;
+      mean.add(std::exp(-d2 * inv_two_sigma2) * agree, project_curvature(b.frame, b.k1, 0.0, b.k2, frames[v]));
+    });
+    if (!mean.empty()) {
+      tensor[v] = mean.mean();
+      out.source[v] = CurvatureSource::Measured;
+    }
+  });
+
+  // Propagated: ring by ring over the 1-ring graph.
+  for (int32_t ring = 1; ring <= options.max_propagation_rings; ++ring) {
+    std::vector<size_t> front;
+    for (size_t v = 0; v < n_vertices; ++v) {
+      if (out.source[v] != CurvatureSource::None || norm(normals[v]) == 0.0) continue;
+      for (int32_t u : neighbours[v]) {
+        if (out.source[u] != CurvatureSource::None) {
+          front.push_back(v);
+          break;
+        }
+      }
+    }
+    if (front.empty()) break;
+    std::vector<TensorMean> filled(front.size());
+    tbb::parallel_for(size_t{0}, front.size(), [&](size_t f) {
+      const size_t v = front[f];
+      for (int32_t u : neighbours[v]) {
+        if (out.source[u] == CurvatureSource::None) continue;
+        filled[f].add(areas[u], project_curvature(frames[u], tensor[u].ku, tensor[u].kuv, tensor[u].kv, frames[v]));
+      }
+    });
+    for (size_t f = 0; f < front.size(); ++f) {
+      if (filled[f].empty()) continue;  // neighbours of zero area only: leave it
+      tensor[front[f]] = filled[f].mean();
+      out.source[front[f]] = CurvatureSource::Propagated;
+    }
+    out.rings = ring;
+  }
+
+  // A vertex without an estimate is NaN, never 0: zero would read as flat.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   VertexCurvature& c = out.curvature;
-  c.k1.assign(n_vertices, 0.0);
-  c.k2.assign(n_vertices, 0.0);
-  c.d1.assign(n_vertices, Vec3{});
-  c.d2.assign(n_vertices, Vec3{});
+  c.k1.assign(n_vertices, nan);
+  c.k2.assign(n_vertices, nan);
+  c.d1.assign(n_vertices, Vec3{nan, nan, nan});
+  c.d2.assign(n_vertices, Vec3{nan, nan, nan});
   c.normal = normals;
   for (size_t v = 0; v < n_vertices; ++v) {
     switch (out.source[v]) {
       case CurvatureSource::Measured: ++out.measured; break;
       case CurvatureSource::Propagated: ++out.propagated; break;
+      case CurvatureSource::Curve:
+        ++out.curve;
+        out.curve_caps += canal->part[v] == CanalPart::Cap ? 1 : 0;
+        break;
       case CurvatureSource::None: ++out.unreached; continue;
     }
     c.set(v, diagonalize_curvature(frames[v], tensor[v].ku, tensor[v].kuv, tensor[v].kv));

@@ -197,6 +197,7 @@ MedialCurvature medial_curvature(const MedialPoints& p, const SheetSummary& shee
   out.radius = p.radius;
   out.smoothing_sigma = rs.sigma;
   out.step = rs.delta;
+  out.voxel_size = h;
   for (BoundarySide* side : {&out.a, &out.b}) {
     side->point.assign(n_points, Vec3{});
     side->normal.assign(n_points, Vec3{});

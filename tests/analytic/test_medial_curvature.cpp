@@ -173,17 +173,36 @@ TEST(MedialCurvature, SphereGetsItsMedialBallsCurvature) {
   EXPECT_LT(worst, R / r_min - 1.0);
 }
 
-// Without any valid sample, a mesh that is not a sphere gets no curvature at all: the cap rule
-// needs one ball that fits the whole component, and a box's vertices fit none.
+// Without any sample, a mesh that is not a sphere gets no curvature at all, and says so with
+// NaN (never 0, which would read as flat): the cap rule needs one ball that fits the whole
+// component, and a box's vertices fit none. Side average: no valid side; spoke jet: no point.
 TEST(MedialCurvature, NoSamplesMeansNoCurvatureRatherThanAGuess) {
-  CurvatureRun run = run_curvature(analytic_case("box").mesh, 32);
-  for (BoundarySide* side : {&run.curvature.a, &run.curvature.b}) {
+  const TriangleMesh& box = analytic_case("box").mesh;
+  CurvatureRun run = run_curvature(box, 32);
+  auto expect_all_nan = [&](const MappedCurvature& mapped) {
+    EXPECT_EQ(mapped.sphere_cap, 0);
+    EXPECT_EQ(mapped.unreached, static_cast<int64_t>(box.vertices.size()));
+    for (size_t v = 0; v < box.vertices.size(); ++v) {
+      ASSERT_TRUE(std::isnan(mapped.curvature.k1[v]) && std::isnan(mapped.curvature.k2[v])) << "vertex " << v;
+      ASSERT_TRUE(std::isnan(mapped.curvature.d1[v].x) && std::isnan(mapped.curvature.d2[v].z)) << "vertex " << v;
+      ASSERT_EQ(mapped.source[v], CurvatureSource::None);
+    }
+  };
+  MedialCurvature no_valid_side = run.curvature;
+  for (BoundarySide* side : {&no_valid_side.a, &no_valid_side.b}) {
     side->validity.assign(side->validity.size(), CurvatureValidity::NoSheet);
   }
-  const MappedCurvature mapped = map_curvature_to_mesh(analytic_case("box").mesh, run.curvature);
-  EXPECT_EQ(mapped.samples, 0);
-  EXPECT_EQ(mapped.sphere_cap, 0);
-  EXPECT_EQ(mapped.unreached, static_cast<int64_t>(analytic_case("box").mesh.vertices.size()));
+  CurvatureMapOptions average;
+  average.estimator = CurvatureMapEstimator::SideAverage;
+  const MappedCurvature by_average = map_curvature_to_mesh(box, no_valid_side, average);
+  EXPECT_EQ(by_average.samples, 0);
+  expect_all_nan(by_average);
+
+  MedialCurvature no_point = run.curvature;
+  no_point.center.clear();
+  no_point.radius.clear();
+  for (BoundarySide* side : {&no_point.a, &no_point.b}) *side = BoundarySide{};
+  expect_all_nan(map_curvature_to_mesh(box, no_point));
 }
 
 // A spherical shell R1 < R2: one medial sphere of radius (R1 + R2)/2 with theta = pi/2; the

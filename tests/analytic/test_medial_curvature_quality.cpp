@@ -281,22 +281,23 @@ void print_row(const std::string& mesh, const std::string& side, const std::stri
               s.curved.mean / truth - 1.0, s.rel_abs.mean, s.rel_abs.p90, s.flat.mean, s.flat.stddev);
 }
 
-// Measured at resolution 64 (per side vertex with 0.3 <= z <= 0.9; medial = mapped):
+// Measured at resolution 64 (per side vertex with 0.3 <= z <= 0.9; medial = mapped by the
+// spoke jet; before it, the side average gave |rel| 3-4 % on all three meshes):
 //   mesh  side   method  n     curved mean  std      mean rel  |rel| mean  flat*r mean
-//   good  outer  medial  6400  +0.99702     0.05432  -0.0030   0.0413      -0.00000
+//   good  outer  medial  6400  +0.99935     0.00996  -0.00065  0.00784     -0.00061
 //   good  outer  rus     6400  +1.00000     0        0         0           0
-//   good  inner  medial  6400  -1.66363     0.09542  -0.0018   0.0384      +0.00000
+//   good  inner  medial  6400  -1.65696     0.00330  -0.00582  0.00582     -0.00039
 //   good  inner  rus     6400  -1.66667     0        0         0           0
-//   poor  outer  medial  256   +0.99540     0.04050  -0.0046   0.0327      -0.00013
+//   poor  outer  medial  256   +0.99425     0.00200  -0.00575  0.00575     +0.00039
 //   poor  outer  rus     256   +1.38510     0.00220  +0.3851   0.3851      +0.886
-//   poor  inner  medial  256   -1.66023     0.07936  -0.0039   0.0378      +0.00006
+//   poor  inner  medial  256   -1.65377     0.00691  -0.00774  0.00799     +0.00038
 //   poor  inner  rus     256   -1.47840     0.11089  -0.1130   0.1130      +0.831
-//   poor6 outer  medial  768   +0.99456     0.04001  -0.0054   0.0312      -0.00046
+//   poor6 outer  medial  768   +0.99421     0.00162  -0.00579  0.00579     -0.00056
 //   poor6 outer  rus     768   +1.00001     0.00034  +0.00001  0.00024     -0.00002
-//   poor6 inner  medial  768   -1.65978     0.07741  -0.0041   0.0354      +0.00004
+//   poor6 inner  medial  768   -1.65379     0.00537  -0.00773  0.00777     -0.00080
 //   poor6 inner  rus     768   -1.66669     0.00020  +0.00001  0.00009     +0.00001
-// What holds: the medial result does not depend on the tessellation (bias <= 0.5 %, per-vertex
-// error 3-4 % on all three meshes). The baseline depends on it, but only through its support:
+// What holds: the medial result does not depend on the tessellation (bias <= 0.8 %, per-vertex
+// error under 1 % on all three meshes). The baseline depends on it, but only through its support:
 // on a cylinder the normal is affine in the position, so Rusinkiewicz's fit is exact whenever
 // the vertex normals are, and jittered angles, skewed and random diagonals only cost it 1e-4
 // (poor6). It fails when the 1-ring reaches the rims (poor: 2 height segments, so the middle
@@ -349,18 +350,18 @@ TEST(MedialCurvatureQuality, WallPoorMeshMedialVersusRusinkiewicz) {
   EXPECT_EQ(p.medial_inner.measured, p.medial_inner.curved.n);
   EXPECT_EQ(p6.medial_outer.measured, p6.medial_outer.curved.n);
   EXPECT_EQ(p6.medial_inner.measured, p6.medial_inner.curved.n);
-  // Medial: unbiased to 1 % and 3-4 % per vertex on all meshes (measured above); the poor
-  // meshes are no worse than 1.3x the good one (measured 0.79-0.99x).
+  // Medial: unbiased to 1 % and under 1 % per vertex on all meshes (measured above); the poor
+  // meshes are no worse than 1.5x the good one (measured 0.64-1.37x) or 1 %.
   for (const SideStats* m : {&g.medial_outer, &p.medial_outer, &p6.medial_outer}) {
     EXPECT_LT(std::abs(m->curved.mean * r_out - 1.0), 0.01);
     EXPECT_LT(m->rel_abs.mean, 0.06);
-    EXPECT_LT(m->rel_abs.mean, 1.3 * g.medial_outer.rel_abs.mean);
+    EXPECT_LT(m->rel_abs.mean, std::max(0.01, 1.5 * g.medial_outer.rel_abs.mean));
     EXPECT_LT(std::abs(m->flat.mean), 0.005);
   }
   for (const SideStats* m : {&g.medial_inner, &p.medial_inner, &p6.medial_inner}) {
     EXPECT_LT(std::abs(-m->curved.mean * r_in - 1.0), 0.01);
     EXPECT_LT(m->rel_abs.mean, 0.06);
-    EXPECT_LT(m->rel_abs.mean, 1.3 * g.medial_inner.rel_abs.mean);
+    EXPECT_LT(m->rel_abs.mean, std::max(0.01, 1.5 * g.medial_inner.rel_abs.mean));
     EXPECT_LT(std::abs(m->flat.mean), 0.005);
   }
   // Rusinkiewicz: exact on the good mesh, 1e-4 on poor6, wrong on poor.

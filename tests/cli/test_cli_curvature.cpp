@@ -212,7 +212,8 @@ Ply check_curvature_ply(const std::string& path, const TriangleMesh& mesh) {
   return ply;
 }
 
-// k1 >= k2 everywhere; unit, orthogonal directions where the vertex has a curvature.
+// A vertex without an estimate (source 0) is NaN in k1, k2 and both directions, never 0;
+// every other one has finite k1 >= k2 and unit, orthogonal directions.
 void check_curvature_values(const Ply& ply) {
   if (ply.vertex.count("source") == 0) return;
   const auto& V = ply.vertex;
@@ -220,11 +221,15 @@ void check_curvature_values(const Ply& ply) {
   int bad_order = 0, bad_unit = 0;
   for (size_t i = 0; i < n; ++i) {
     const double k1 = V.at("k1")[i], k2 = V.at("k2")[i];
+    const double s = V.at("source")[i];
+    EXPECT_TRUE(s == 0 || s == 1 || s == 2 || s == 3) << "vertex " << i << " source " << s;
+    if (s == 0) {
+      EXPECT_TRUE(std::isnan(k1) && std::isnan(k2)) << "vertex " << i << " has no estimate but k " << k1 << ", " << k2;
+      for (const char* d : {"d1x", "d1y", "d1z", "d2x", "d2y", "d2z"}) EXPECT_TRUE(std::isnan(V.at(d)[i])) << d;
+      continue;
+    }
     EXPECT_TRUE(std::isfinite(k1) && std::isfinite(k2)) << "vertex " << i;
     if (!(k1 >= k2)) ++bad_order;
-    const double s = V.at("source")[i];
-    EXPECT_TRUE(s == 0 || s == 1 || s == 2) << "vertex " << i << " source " << s;
-    if (s == 0) continue;
     const double d1[3] = {V.at("d1x")[i], V.at("d1y")[i], V.at("d1z")[i]};
     const double d2[3] = {V.at("d2x")[i], V.at("d2y")[i], V.at("d2z")[i]};
     const double n1 = std::sqrt(d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2]);
@@ -300,19 +305,23 @@ TEST_F(CurvatureCli, MedialMethodWritesTheDocumentedPlyAndReport) {
   ASSERT_TRUE(j.contains("compare"));
   EXPECT_FALSE(j["compare"].empty());
   for (const auto& [name, c] : j["compare"].items()) {
-    EXPECT_LE(c["vertices_with_medial_curvature"].get<int64_t>(), c["vertices"].get<int64_t>()) << name;
+    EXPECT_LE(c["vertices_with_a_value"].get<int64_t>(), c["vertices"].get<int64_t>()) << name;
   }
   const nlohmann::json& m = j["mesh_curvature"];
   const int64_t measured = m["measured_vertices"], propagated = m["propagated_vertices"],
-                unreached = m["unreached_vertices"];
-  EXPECT_EQ(measured + propagated + unreached, static_cast<int64_t>(wall_.vertices.size()));
+                unreached = m["unreached_vertices"], curve = m["curve_vertices"];
+  EXPECT_EQ(measured + propagated + unreached + curve, static_cast<int64_t>(wall_.vertices.size()));
   EXPECT_GT(measured, 0);
   // The written source flags agree with the report's counts.
-  int64_t counts[3] = {0, 0, 0};
-  for (double s : ply.vertex.at("source")) ++counts[static_cast<int>(s) % 3];
+  int64_t counts[4] = {0, 0, 0, 0};
+  for (double s : ply.vertex.at("source")) {
+    ASSERT_TRUE(s == 0 || s == 1 || s == 2 || s == 3) << s;
+    ++counts[static_cast<int>(s)];
+  }
   EXPECT_EQ(counts[0], unreached);
   EXPECT_EQ(counts[1], measured);
   EXPECT_EQ(counts[2], propagated);
+  EXPECT_EQ(counts[3], curve);
   const nlohmann::json& sides = j["medial_curvature"]["sides"];
   for (const char* side : {"a", "b"}) {
     ASSERT_TRUE(sides.contains(side)) << side;

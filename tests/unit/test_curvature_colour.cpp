@@ -107,7 +107,8 @@ TEST(CurvatureClass, SaturationThreshold) {
   EXPECT_EQ(curvature_class(-k * (1 + 1e-9), -k * (1 + 1e-9), 1.0), CurvatureClass::Concave);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(curvature_class(nan, nan, 1.0), CurvatureClass::Flat);
-  EXPECT_EQ(curvature_colour(nan, nan, 1.0), (Rgb{255, 255, 255}));
+  EXPECT_EQ(curvature_colour(nan, nan, 1.0), (Rgb{128, 128, 128}));
+  EXPECT_EQ(curvature_colour(nan, 1.0, 1.0), (Rgb{128, 128, 128}));
 }
 
 TEST(CurvatureClass, Names) {

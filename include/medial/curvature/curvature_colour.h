@@ -43,7 +43,8 @@ double curvature_saturation(double k1, double k2, double cscale);
 
 // rtsc compute_curv_colors: hsv(hue, saturation, 1) with trimesh2's single-hexcone HSV
 // (Color::hsv, hue sector = hue / (pi/3)), each channel rounded to nearest in 0..255.
-// NaN curvatures (undefined vertices) give white.
+// NaN curvatures (a vertex without an estimate) give mid grey (128, 128, 128), so they never
+// read as flat (white).
 std::array<uint8_t, 3> curvature_colour(double k1, double k2, double cscale);
 
 // Discrete classes (spec 8, a choice): Flat if saturation < 0.25, otherwise the hue anchor

@@ -11,6 +11,8 @@
 // 3. Vertices that no sample reaches take, ring by ring, the point-area-weighted average of
 //    their measured or already filled 1-ring neighbours' tensors: "propagated". A ring only
 //    reads the tensors of earlier rings, so the result does not depend on vertex order.
+// 1'. Where the medial locus is a curve, canal_curvature() gives the vertices on its balls
+//    the canal surface's curvature (source Curve); they are not averaged with sheet samples.
 // 4. A connected component of the mesh that no sample reaches at all (a sphere, whose medial
 //    locus is its centre) and whose vertices all lie on one medial ball, within
 //    cap_tolerance_rel_sigma x sigma of its sphere, gets that ball's curvature (+1/r, +1/r),
@@ -22,15 +24,40 @@
 #include <optional>
 #include <vector>
 
+#include "medial/curvature/canal_curvature.h"
 #include "medial/curvature/medial_curvature.h"
 #include "medial/curvature/vertex_curvature.h"
 #include "medial/mesh/triangle_mesh.h"
 
 namespace medial {
 
-enum class CurvatureSource : uint8_t { None = 0, Measured = 1, Propagated = 2 };
+// None: no estimate (NaN); Measured: from sheet samples or a medial ball's cap; Propagated:
+// from measured neighbours; Curve: from a medial curve, the canal surface (canal_curvature.h).
+enum class CurvatureSource : uint8_t { None = 0, Measured = 1, Propagated = 2, Curve = 3 };
+
+// How a vertex's curvature is measured from the medial samples near it.
+enum class CurvatureMapEstimator : uint8_t {
+  SpokeJet = 0,  // a jet fitted to the spokes' feet (below); the default
+  SideAverage,   // the weighted mean of the sides' radial-shape-operator tensors (step 2)
+};
 
 struct CurvatureMapOptions {
+  CurvatureMapEstimator estimator = CurvatureMapEstimator::SpokeJet;
+  // The spoke jet's largest radius rho, model units; when unset the larger of
+  // jet_radius_rel_voxel x h and min(jet_radius_rel_edge x the median edge length,
+  // jet_radius_max_rel_voxel x h). The feet lie on the facets, whose sag the ball must average:
+  // the voxel term alone would shrink rho below a few facets at fine resolutions. The cap
+  // keeps long slivers (whose long edge says nothing of their sag) from inflating it.
+  std::optional<double> jet_radius;
+  double jet_radius_rel_voxel = 12.0;
+  double jet_radius_rel_edge = 6.0;
+  double jet_radius_max_rel_voxel = 24.0;
+  // Degree of the spoke jet's height function: 2, 3 or 4 (4: its quartic terms take up the
+  // curvature's change across the ball, which biases a quadric by (rho / R)^2).
+  int32_t jet_degree = 4;
+  // The feet's spread in the tangent plane: the smaller eigenvalue of their weighted second
+  // moment over the mean, at least this ([0, 1)), or the vertex is left to propagation.
+  double jet_min_spread = 0.1;
   // R_map, model units; when unset radius_rel_sigma x the medial smoothing sigma (spec 7.2:
   // 2 h with sigma = h).
   std::optional<double> radius;
@@ -50,17 +77,23 @@ struct CurvatureMapOptions {
 };
 
 struct MappedCurvature {
-  VertexCurvature curvature;           // zero curvature where source is None
+  VertexCurvature curvature;           // NaN k1, k2, d1, d2 where source is None (never 0)
   std::vector<CurvatureSource> source;  // #V
   int64_t measured = 0, propagated = 0, unreached = 0;
+  int64_t curve = 0;                   // from a medial curve (source Curve), caps included
+  int64_t curve_caps = 0;              // of those: on the end ball of a curve
   int32_t rings = 0;                   // propagation rings used
   int64_t sphere_cap = 0;              // of the measured: on a medial ball's cap (step 4)
   bool caps_skipped = false;           // step 4 was too large to run
   int64_t samples = 0;                 // valid boundary samples
+  double jet_radius = 0.0;             // rho of the spoke jet (model units; 0 for SideAverage)
 };
 
-// `mesh` is the prepared input (outward normals). Deterministic; parallel over vertices.
+// `mesh` is the prepared input (outward normals). `canal`, when given, is canal_curvature()
+// on the same mesh: its vertices take the canal surface's curvature (source Curve) before
+// any sheet sample, and count as known for the propagation. Deterministic; parallel over
+// vertices.
 MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurvature& medial,
-                                      const CurvatureMapOptions& options = {});
+                                      const CurvatureMapOptions& options = {}, const CanalCurvature* canal = nullptr);
 
 }  // namespace medial

@@ -94,6 +94,7 @@ struct MedialCurvature {
   std::vector<double> radius;
   double smoothing_sigma = 0.0;  // resolved, model units
   double step = 0.0;             // delta, model units
+  double voxel_size = 0.0;       // h, model units
 };
 
 // `points` and `sheets` as segment_sheets() left them (sheets >= sheets.sheets are tiny);

@@ -1,0 +1,199 @@
+#include "medial/curvature/canal_curvature.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "detail/cell_index.h"
+#include "medial/errors.h"
+
+namespace medial {
+
+namespace {
+
+Vec3 unit(const Vec3& v) { return v * (1.0 / norm(v)); }
+
+// Solves the symmetric 3x3 system m y = b (Cramer); false when singular.
+bool solve3(const double m[3][3], const double b[3], double y[3]) {
+  auto det3 = [](const double a[3][3]) {
+    return a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
+           a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+  };
+  const double d = det3(m);
+  const double scale = m[0][0] * m[1][1] * m[2][2];
+  if (!(std::abs(d) > 1e-12 * std::abs(scale))) return false;
+  for (int k = 0; k < 3; ++k) {
+    double a[3][3];
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) a[i][j] = j == k ? b[i] : m[i][j];
+    }
+    y[k] = det3(a) / d;
+  }
+  return true;
+}
+
+// The local model c(s) = c0 + c1 s + c2 s^2 / 2, r(s) = r0 + r1 s + r2 s^2 / 2 about one
+// curve point, s along its tangent; [s_min, s_max] the fitted points' range.
+struct LocalCurve {
+  Vec3 c0, c1, c2;
+  double r0 = 0, r1 = 0, r2 = 0;
+  double s_min = 0, s_max = 0;
+  Vec3 c(double s) const { return c0 + c1 * s + c2 * (0.5 * s * s); }
+  Vec3 dc(double s) const { return c1 + c2 * s; }
+  double r(double s) const { return r0 + r1 * s + 0.5 * r2 * s * s; }
+  double dr(double s) const { return r1 + r2 * s; }
+};
+
+}  // namespace
+
+void CanalCurvatureOptions::validate() const {
+  if (!(window_rel_voxel >= 2.0 && window_rel_voxel <= 256.0)) {
+    throw InvalidInputError("canal window_rel_voxel must be in [2, 256]");
+  }
+  if (!(contact_tolerance_rel_voxel > 0.0 && contact_tolerance_rel_voxel <= 16.0)) {
+    throw InvalidInputError("canal contact_tolerance_rel_voxel must be in (0, 16]");
+  }
+  if (!(min_tangent_dot > 0.0 && min_tangent_dot < 1.0)) throw InvalidInputError("canal min_tangent_dot must be in (0, 1)");
+  if (min_fit_points < 3) throw InvalidInputError("canal min_fit_points must be at least 3");
+}
+
+CanalCurvature canal_curvature(const TriangleMesh& mesh, const MedialCurvePoints& curves, double h,
+                               const CanalCurvatureOptions& options) {
+  options.validate();
+  if (!(h > 0.0 && std::isfinite(h))) throw InvalidInputError("canal_curvature: voxel_size must be positive");
+  const size_t n_vertices = mesh.vertices.size();
+  CanalCurvature out;
+  out.part.assign(n_vertices, CanalPart::None);
+  out.curvature.assign(n_vertices, PrincipalCurvatures{});
+  out.normal.assign(n_vertices, Vec3{});
+  if (curves.size() == 0) return out;
+
+  const double tolerance = options.contact_tolerance_rel_voxel * h;
+  const double window = options.window_rel_voxel * h;
+  double r_max = 0.0;
+  for (double r : curves.radius) r_max = std::max(r_max, r);
+  // Cells of edge >= r_max + tolerance: every ball a vertex may lie on is centred in the 27 cells around it.
+  const double cell = std::max(r_max + tolerance, window);
+  auto cell_of = [&](const Vec3& p) {
+    return std::array<int64_t, 3>{static_cast<int64_t>(std::floor(p.x / cell)),
+                                  static_cast<int64_t>(std::floor(p.y / cell)),
+                                  static_cast<int64_t>(std::floor(p.z / cell))};
+  };
+  const detail::CellIndex index(curves.size(), [&](size_t n) { return cell_of(curves.position[n]); });
+  auto around = [&](const Vec3& p, auto&& visit) {
+    const auto c = cell_of(p);
+    index.for_each_around(c[0], c[1], c[2], visit);
+  };
+  const double inv_two_sigma2 = 1.0 / (2.0 * 0.25 * window * window);
+
+  tbb::parallel_for(size_t{0}, n_vertices, [&](size_t vi) {
+    const Vec3 v = mesh.vertices[vi];
+    // The ball v lies on whose axis is most nearly orthogonal to v - x (ties: lower index).
+    int32_t best = -1;
+    double best_cos = std::numeric_limits<double>::infinity();
+    around(v, [&](int32_t n) {
+      const Vec3 d = v - curves.position[n];
+      const double len = norm(d);
+      if (!(std::abs(len - curves.radius[n]) <= tolerance)) return;
+      const double cosine = std::abs(dot(d, curves.tangent[n])) / len;
+      if (cosine < best_cos) best_cos = cosine, best = n;
+    });
+    if (best < 0) return;
+    const Vec3 x0 = curves.position[best];
+    const Vec3 t0 = curves.tangent[best];
+
+    // Gaussian-weighted least squares of position and radius against s over the branch.
+    double m[3][3] = {};
+    double bx[3] = {}, by[3] = {}, bz[3] = {}, br[3] = {};
+    int32_t count = 0;
+    double s_min = 0.0, s_max = 0.0;
+    around(x0, [&](int32_t n) {
+      const Vec3 d = curves.position[n] - x0;
+      const double d2 = dot(d, d);
+      if (d2 > window * window || std::abs(dot(curves.tangent[n], t0)) < options.min_tangent_dot) return;
+      const double s = dot(d, t0);
+      const double w = std::exp(-d2 * inv_two_sigma2);
+      const double basis[3] = {1.0, s, 0.5 * s * s};
+      const Vec3& p = curves.position[n];
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) m[i][j] += w * basis[i] * basis[j];
+        bx[i] += w * basis[i] * p.x;
+        by[i] += w * basis[i] * p.y;
+        bz[i] += w * basis[i] * p.z;
+        br[i] += w * basis[i] * curves.radius[n];
+      }
+      ++count;
+      s_min = std::min(s_min, s);
+      s_max = std::max(s_max, s);
+    });
+    if (count < options.min_fit_points || !(s_max - s_min >= 2.0 * h)) return;
+    double ax[3], ay[3], az[3], ar[3];
+    if (!solve3(m, bx, ax) || !solve3(m, by, ay) || !solve3(m, bz, az) || !solve3(m, br, ar)) return;
+    LocalCurve lc{{ax[0], ay[0], az[0]}, {ax[1], ay[1], az[1]}, {ax[2], ay[2], az[2]}, ar[0], ar[1], ar[2], s_min, s_max};
+    if (!(norm(lc.c1) > 0.5)) return;
+
+    // s_v: v on the characteristic circle, f(s) = (v - c) . c'/|c'| + r'(s) |v - c| = 0, by
+    // secant steps from the projection onto the tangent.
+    auto f = [&](double s) {
+      const Vec3 dc = lc.dc(s);
+      const double speed = norm(dc);
+      const Vec3 d = v - lc.c(s);
+      return dot(d, dc) / speed + lc.dr(s) / speed * norm(d);
+    };
+    double s0 = dot(v - x0, t0), s1 = s0 + 0.1 * h;
+    double f0 = f(s0), f1 = f(s1);
+    for (int it = 0; it < 20 && std::abs(f1) > 1e-12 * h && f1 != f0; ++it) {
+      const double s2 = s1 - f1 * (s1 - s0) / (f1 - f0);
+      s0 = s1, f0 = f1, s1 = std::clamp(s2, lc.s_min - window, lc.s_max + window), f1 = f(s1);
+    }
+    const double sv = s1;
+    const Vec3 c = lc.c(sv);
+    const Vec3 dc = lc.dc(sv);
+    const double speed = norm(dc);
+    const Vec3 t = dc * (1.0 / speed);
+    const Vec3 u = unit(v - c);
+    out.normal[vi] = u;
+    PrincipalCurvatures& pc = out.curvature[vi];
+    if (sv < lc.s_min - h || sv > lc.s_max + h || !(std::abs(f1) <= 1e-6 * window)) {
+      // Beyond the curve's end: the end ball's cap, an umbilic sphere.
+      const double r_end = sv < lc.s_min ? lc.r(lc.s_min) : lc.r(lc.s_max);
+      const Vec3 axis = std::abs(u.x) < 0.6 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+      pc.k1 = pc.k2 = 1.0 / r_end;
+      pc.d1 = unit(axis - u * dot(axis, u));
+      pc.d2 = cross(u, pc.d1);
+      out.part[vi] = CanalPart::Cap;
+      return;
+    }
+    // Arclength derivatives: d/ds_arc = (1 / |c'|) d/ds.
+    const double r = lc.r(sv);
+    const double r1 = lc.dr(sv) / speed;
+    const double r2 = lc.r2 / (speed * speed) - lc.dr(sv) * dot(dc, lc.c2) / (speed * speed * speed * speed);
+    const Vec3 acc = lc.c2 * (1.0 / (speed * speed));
+    const Vec3 a = acc - t * dot(acc, t);  // the curvature vector, orthogonal to t
+    if (!(std::abs(r1) < 0.95)) return;
+    const double q = std::sqrt(1.0 - r1 * r1);
+    const Vec3 w = unit(u + t * r1);
+    const double X = -(dot(a, w) + r2 / q);
+    const double denominator = q + r * X;
+    if (!(std::abs(denominator) > 1e-3)) return;
+    const double k_circle = 1.0 / r, k_across = X / denominator;
+    const Vec3 e_circle = unit(cross(t, w));
+    const Vec3 e_across = unit(t * q + w * r1);
+    if (k_circle >= k_across) {
+      pc.k1 = k_circle, pc.k2 = k_across, pc.d1 = e_circle;
+    } else {
+      pc.k1 = k_across, pc.k2 = k_circle, pc.d1 = e_across;
+    }
+    pc.d2 = cross(u, pc.d1);
+    out.part[vi] = CanalPart::Tube;
+  });
+  for (CanalPart p : out.part) {
+    out.tube_vertices += p == CanalPart::Tube ? 1 : 0;
+    out.cap_vertices += p == CanalPart::Cap ? 1 : 0;
+  }
+  return out;
+}
+
+}  // namespace medial
