@@ -128,6 +128,7 @@ int run_curvature(const CurvatureArgs& args) {
   const MappedCurvature* mapped = nullptr;
   if (medial_method) {
     BoundaryCurvatureOptions options;
+    options.per_point = !args.points_path.empty();  // the points PLY carries both sides' curvatures
     options.medial = curvature_options;
     options.curves = args.curves;
     options.canal = args.canal;
@@ -147,7 +148,7 @@ int run_curvature(const CurvatureArgs& args) {
     const BoundingBox box = bounding_box(mesh);
     const double h = args.medial.voxel_size ? *args.medial.voxel_size
                                             : make_voxel_grid(box, args.medial.options.resolution).voxel_size;
-    jet_options.radius = map_options.jet_radius ? *map_options.jet_radius : map_options.jet_radius_rel_voxel * h;
+    jet_options.radius = spoke_jet_radius(mesh, h, map_options);
     jet_options.degree = args.jet_degree;
     t0 = std::chrono::steady_clock::now();
     jet = jet_curvature(mesh, jet_options);

@@ -25,7 +25,10 @@ BoundaryCurvature boundary_curvature(const DistanceQuery& query, const MedialPoi
   const TriangleMesh& mesh = query.mesh();
   BoundaryCurvature out;
   auto t0 = std::chrono::steady_clock::now();
-  out.medial = medial_curvature(points.points, sheets, points.voxel_size, options.medial, median_edge_length(mesh));
+  const double edge = median_edge_length(mesh);
+  out.medial = options.per_point || options.map.estimator == CurvatureMapEstimator::SideAverage
+                   ? medial_curvature(points.points, sheets, points.voxel_size, options.medial, edge)
+                   : medial_spokes(points.points, points.voxel_size, options.medial, edge);
   out.medial_s = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
   out.curves = find_medial_curve_points(query, points, sheets, options.curves);

@@ -71,11 +71,11 @@ CanalCurvature canal_curvature(const TriangleMesh& mesh, const MedialCurvePoints
   if (curves.size() == 0) return out;
 
   const double tolerance = options.contact_tolerance_rel_voxel * h;
-  const double window = options.window_rel_voxel * h;
+  const double window_min = options.window_rel_voxel * h;
   double r_max = 0.0;
   for (double r : curves.radius) r_max = std::max(r_max, r);
   // Cells of edge >= r_max + tolerance: every ball a vertex may lie on is centred in the 27 cells around it.
-  const double cell = std::max(r_max + tolerance, window);
+  const double cell = std::max(r_max + tolerance, std::max(window_min, 0.5 * r_max));
   auto cell_of = [&](const Vec3& p) {
     return std::array<int64_t, 3>{static_cast<int64_t>(std::floor(p.x / cell)),
                                   static_cast<int64_t>(std::floor(p.y / cell)),
@@ -86,23 +86,26 @@ CanalCurvature canal_curvature(const TriangleMesh& mesh, const MedialCurvePoints
     const auto c = cell_of(p);
     index.for_each_around(c[0], c[1], c[2], visit);
   };
-  const double inv_two_sigma2 = 1.0 / (2.0 * 0.25 * window * window);
-
   tbb::parallel_for(size_t{0}, n_vertices, [&](size_t vi) {
     const Vec3 v = mesh.vertices[vi];
-    // The ball v lies on whose axis is most nearly orthogonal to v - x (ties: lower index).
+    // The ball v lies on most nearly: its own ball has | |v - x| - r | = 0, a neighbour at
+    // axial offset d about d^2 / 2 r on a pipe, or r' d on a tapering tube (ties: lower index).
+    // (The axis most nearly orthogonal to v - x would be a ball r |r'| away on a taper, and
+    // the model evaluated that far off its centre: 3.3 % against 0.5 % on a test tube.)
     int32_t best = -1;
-    double best_cos = std::numeric_limits<double>::infinity();
+    double best_gap = std::numeric_limits<double>::infinity();
     around(v, [&](int32_t n) {
-      const Vec3 d = v - curves.position[n];
-      const double len = norm(d);
-      if (!(std::abs(len - curves.radius[n]) <= tolerance)) return;
-      const double cosine = std::abs(dot(d, curves.tangent[n])) / len;
-      if (cosine < best_cos) best_cos = cosine, best = n;
+      const double gap = std::abs(distance(v, curves.position[n]) - curves.radius[n]);
+      if (gap <= tolerance && gap < best_gap) best_gap = gap, best = n;
     });
     if (best < 0) return;
     const Vec3 x0 = curves.position[best];
     const Vec3 t0 = curves.tangent[best];
+    // The fit's reach: W, and at least half the tube's radius, the scale at which a tube's
+    // axis and radius change (a fixed number of voxels shrinks with the resolution while the
+    // fitted points' scatter does not).
+    const double window = std::max(window_min, 0.5 * curves.radius[best]);
+    const double inv_two_sigma2 = 1.0 / (2.0 * 0.25 * window * window);
 
     // Gaussian-weighted least squares of position and radius against s over the branch.
     double m[3][3] = {};
@@ -153,19 +156,21 @@ CanalCurvature canal_curvature(const TriangleMesh& mesh, const MedialCurvePoints
     const Vec3 dc = lc.dc(sv);
     const double speed = norm(dc);
     const Vec3 t = dc * (1.0 / speed);
-    const Vec3 u = unit(v - c);
-    out.normal[vi] = u;
     PrincipalCurvatures& pc = out.curvature[vi];
     if (sv < lc.s_min - h || sv > lc.s_max + h || !(std::abs(f1) <= 1e-6 * window)) {
-      // Beyond the curve's end: the end ball's cap, an umbilic sphere.
-      const double r_end = sv < lc.s_min ? lc.r(lc.s_min) : lc.r(lc.s_max);
+      // Beyond the curve's end: the end ball's cap, an umbilic sphere about the end's centre.
+      const double s_end = sv < lc.s_min ? lc.s_min : lc.s_max;
+      const Vec3 u = unit(v - lc.c(s_end));
       const Vec3 axis = std::abs(u.x) < 0.6 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
-      pc.k1 = pc.k2 = 1.0 / r_end;
+      out.normal[vi] = u;
+      pc.k1 = pc.k2 = 1.0 / lc.r(s_end);
       pc.d1 = unit(axis - u * dot(axis, u));
       pc.d2 = cross(u, pc.d1);
       out.part[vi] = CanalPart::Cap;
       return;
     }
+    const Vec3 u = unit(v - c);
+    out.normal[vi] = u;
     // Arclength derivatives: d/ds_arc = (1 / |c'|) d/ds.
     const double r = lc.r(sv);
     const double r1 = lc.dr(sv) / speed;

@@ -92,14 +92,21 @@ void CurvatureMapOptions::validate() const {
   if (!(jet_radius_rel_edge >= 0.0 && jet_radius_rel_edge <= 256.0)) {
     throw InvalidInputError("jet_radius_rel_edge must be in [0, 256]");
   }
-  if (!(jet_radius_max_rel_voxel >= 1.0 && jet_radius_max_rel_voxel <= 256.0)) {
-    throw InvalidInputError("jet_radius_max_rel_voxel must be in [1, 256]");
+  if (!(jet_radius_max_rel_bbox > 0.0 && jet_radius_max_rel_bbox <= 1.0)) {
+    throw InvalidInputError("jet_radius_max_rel_bbox must be in (0, 1]");
   }
   if (jet_degree < 2 || jet_degree > 4) throw InvalidInputError("jet_degree must be 2, 3 or 4");
   if (!(jet_min_spread >= 0.0 && jet_min_spread < 1.0)) throw InvalidInputError("jet_min_spread must be in [0, 1)");
   if (!(cap_tolerance_rel_sigma >= 0.0 && cap_tolerance_rel_sigma <= 64.0)) {
     throw InvalidInputError("cap_tolerance_rel_sigma must be in [0, 64]");
   }
+}
+
+double spoke_jet_radius(const TriangleMesh& mesh, double h, const CurvatureMapOptions& options) {
+  if (options.jet_radius) return *options.jet_radius;
+  const double edge_term =
+      std::min(options.jet_radius_rel_edge * median_edge_length(mesh), options.jet_radius_max_rel_bbox * bounding_box(mesh).diagonal());
+  return std::max(options.jet_radius_rel_voxel * h, edge_term);
 }
 
 MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurvature& medial,
@@ -123,9 +130,7 @@ MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurv
   if (options.estimator == CurvatureMapEstimator::SpokeJet) {
     if (!(h > 0.0 && std::isfinite(h))) throw InvalidInputError("map_curvature_to_mesh: the medial curvature has no voxel size");
     SpokeJetOptions jo;
-    const double edge_term =
-        std::min(options.jet_radius_rel_edge * median_edge_length(mesh), options.jet_radius_max_rel_voxel * h);
-    jo.radius = options.jet_radius ? *options.jet_radius : std::max(options.jet_radius_rel_voxel * h, edge_term);
+    jo.radius = spoke_jet_radius(mesh, h, options);
     jo.degree = options.jet_degree;
     jo.min_normal_dot = options.min_normal_dot;
     jo.min_spread = options.jet_min_spread;

@@ -94,6 +94,7 @@ const char* curvature_validity_name(CurvatureValidity v) {
     case CurvatureValidity::TooFewNeighbours: return "too_few_neighbours";
     case CurvatureValidity::NearSingular: return "near_singular";
     case CurvatureValidity::BelowResolution: return "below_resolution";
+    case CurvatureValidity::NotComputed: return "not_computed";
   }
   return "unknown";
 }
@@ -357,6 +358,41 @@ MedialCurvature medial_curvature(const MedialPoints& p, const SheetSummary& shee
 
   for (BoundarySide* side : {&out.a, &out.b}) {
     for (CurvatureValidity v : side->validity) ++side->count[static_cast<size_t>(v)];
+  }
+  return out;
+}
+
+MedialCurvature medial_spokes(const MedialPoints& p, double h, const MedialCurvatureOptions& options,
+                              double median_edge_length) {
+  options.validate();
+  if (!(h > 0.0 && std::isfinite(h))) throw InvalidInputError("medial_spokes: voxel_size must be positive");
+  if (!(median_edge_length >= 0.0 && std::isfinite(median_edge_length))) {
+    throw InvalidInputError("medial_spokes: median_edge_length must be >= 0");
+  }
+  const size_t n_points = p.size();
+  MedialCurvature out;
+  out.center = p.position;
+  out.radius = p.radius;
+  out.smoothing_sigma = options.smoothing_sigma
+                            ? *options.smoothing_sigma
+                            : std::max(options.smoothing_sigma_rel_voxel * h,
+                                       std::min(options.smoothing_sigma_rel_edge * median_edge_length,
+                                                options.smoothing_sigma_max_rel_voxel * h));
+  out.step = options.step_rel_voxel * h;
+  out.voxel_size = h;
+  for (auto [side, spoke] : {std::pair<BoundarySide*, const std::vector<Vec3>*>{&out.a, &p.spoke_a}, {&out.b, &p.spoke_b}}) {
+    side->point.resize(n_points);
+    side->normal.resize(n_points);
+    for (size_t n = 0; n < n_points; ++n) {
+      side->point[n] = p.position[n] + (*spoke)[n];
+      side->normal[n] = unit((*spoke)[n]);
+    }
+    side->k1.assign(n_points, 0.0);
+    side->k2.assign(n_points, 0.0);
+    side->d1.assign(n_points, Vec3{});
+    side->d2.assign(n_points, Vec3{});
+    side->validity.assign(n_points, CurvatureValidity::NotComputed);
+    side->count[static_cast<size_t>(CurvatureValidity::NotComputed)] = static_cast<int64_t>(n_points);
   }
   return out;
 }

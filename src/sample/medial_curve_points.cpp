@@ -196,9 +196,34 @@ MedialCurvePoints find_medial_curve_points(const DistanceQuery& query, const Med
     symmetric_eigen3(G, mu, e);
     return mu[1] >= 0.5 * options.min_fan_spread;
   };
+  // Cheaper still, first: some face neighbour's gradient turns by more than 25 degrees (the
+  // fan's neighbours within 1.5 h of the axis turn by at least 33; voxels in the bulk, away
+  // from any sheet, by a few).
+  auto gradient_turns = [&](size_t k) {
+    const VoxelIndex& v = finest[k];
+    const ClosestPoint& c0 = result.detect.centre_feet[k];
+    const Vec3 g0 = (grid.center(level, v) - c0.point) * (1.0 / c0.distance);
+    for (int axis = 0; axis < 3; ++axis) {
+      for (int32_t step : {-1, 1}) {
+        VoxelIndex u = v;
+        u[static_cast<size_t>(axis)] += step;
+        const auto it = std::lower_bound(finest.begin(), finest.end(), u);
+        if (it == finest.end() || *it != u) continue;
+        const ClosestPoint& cp = result.detect.centre_feet[static_cast<size_t>(it - finest.begin())];
+        if (!cp.inside || !(cp.distance > 0.0)) continue;
+        const Vec3 g = (grid.center(level, u) - cp.point) * (1.0 / cp.distance);
+        if (dot(g, g0) < 0.9) return true;
+      }
+    }
+    return false;
+  };
   std::vector<uint8_t> searched(finest.size(), 0);
   tbb::parallel_for(size_t{0}, finest.size(), [&](size_t k) {
-    searched[k] = result.detect.centre_feet[k].inside && !near_sheet(finest[k]) && neighbours_fan(finest[k]) ? 1 : 0;
+    const ClosestPoint& c = result.detect.centre_feet[k];
+    searched[k] = c.inside && c.distance > 0.0 && gradient_turns(k) && neighbours_fan(finest[k]) &&
+                          !near_sheet(finest[k])
+                      ? 1
+                      : 0;
   });
   std::vector<size_t> search;
   for (size_t k = 0; k < finest.size(); ++k) {
@@ -288,8 +313,8 @@ MedialCurvePoints find_medial_curve_points(const DistanceQuery& query, const Med
     if (!circle || !(circle->r > 0.0)) return;
     std::vector<double> angles;
     double worst = 0.0;
-    for (const auto& f : feet) {
-      const double du = f[0] - circle->cx, dv = f[1] - circle->cy;
+    for (const auto& foot : feet) {
+      const double du = foot[0] - circle->cx, dv = foot[1] - circle->cy;
       worst = std::max(worst, std::abs(std::hypot(du, dv) - circle->r));
       angles.push_back(std::atan2(dv, du));
     }

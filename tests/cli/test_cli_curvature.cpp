@@ -328,7 +328,9 @@ TEST_F(CurvatureCli, MedialMethodWritesTheDocumentedPlyAndReport) {
     int64_t total = 0;
     for (const auto& [reason, n] : sides[side].items()) total += n.get<int64_t>();
     EXPECT_EQ(total, j["points"]["found"].get<int64_t>()) << side;
-    EXPECT_GT(sides[side]["valid"].get<int64_t>(), 0) << side;
+    // Without --points the per-point radial shape operator is not run (the spoke jet needs
+    // only the spokes); PointsPlyCarriesBothSidesCurvatures checks it with --points.
+    EXPECT_EQ(sides[side]["not_computed"].get<int64_t>(), total) << side;
   }
   for (const char* t : {"rusinkiewicz", "medial_curvature", "map_to_mesh", "write", "total"}) {
     EXPECT_TRUE(j["times_s"].contains(t)) << t;
@@ -377,6 +379,52 @@ TEST_F(CurvatureCli, RusinkiewiczMethodRecoversTheWallCurvatures) {
   const nlohmann::json j = nlohmann::json::parse(in);
   EXPECT_EQ(j["parameters"]["method"], "rusinkiewicz");
   EXPECT_TRUE(j["times_s"].contains("rusinkiewicz"));
+}
+
+// The scale-matched baseline: the jet over the spoke jet's own ball (the report says both
+// radii, which must be equal), every vertex measured. A cubic jet over rho is biased by about
+// (rho / R)^2 / 8 across a cylinder of radius R: rho = 12 h = 0.5 here, so 3 % outside and
+// 9 % inside (R = 0.6); the worst inner vertex measured 14.1 %, hence 0.2 (0.05 outside).
+TEST_F(CurvatureCli, JetMethodWorksAtTheSpokeJetsScale) {
+  const std::string out = dir_.file("c.ply"), report = dir_.file("r.json"), medial_report = dir_.file("m.json");
+  const CliRun r =
+      cli("curvature " + q(mesh_) + " --resolution 48 -q --method jet -o " + q(out) + " --report " + q(report));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Ply ply = check_curvature_ply(out, wall_);
+  check_curvature_values(ply);
+  for (double s : ply.vertex.at("source")) ASSERT_EQ(s, 1.0) << "the jet measures every vertex";
+  for (const bool outer : {true, false}) {
+    const WallStats s = wall_side(ply, outer);
+    EXPECT_LT(s.max_rel_error, outer ? 0.05 : 0.2) << (outer ? "outer" : "inner");
+  }
+  const CliRun m = cli("curvature " + q(mesh_) + " --resolution 48 -q -o " + q(dir_.file("m.ply")) + " --report " +
+                       q(medial_report));
+  ASSERT_EQ(m.code, 0) << m.err;
+  std::ifstream jet_in(report), medial_in(medial_report);
+  const nlohmann::json jet = nlohmann::json::parse(jet_in), medial = nlohmann::json::parse(medial_in);
+  EXPECT_EQ(jet["parameters"]["method"], "jet");
+  EXPECT_GT(jet["parameters"]["jet_radius"].get<double>(), 0.0);
+  EXPECT_EQ(jet["parameters"]["jet_radius"].get<double>(), medial["parameters"]["spoke_jet_radius"].get<double>());
+  EXPECT_EQ(jet["mesh_curvature"]["unreached_vertices"].get<int64_t>(), 0);
+}
+
+// Where no vertex can be estimated (spot.obj at resolution 12: 96 medial points, too few for
+// any jet), the run still succeeds, but every vertex is NaN with source 0, and stderr says so
+// even with -q.
+TEST_F(CurvatureCli, NoEstimateIsNaNAndSaysSo) {
+  const std::string out = dir_.file("c.ply"), report = dir_.file("r.json");
+  const std::string spot = std::string(MEDIAL_SOURCE_DIR) + "/data/spot.obj";
+  const CliRun r = cli("curvature " + q(spot) + " --resolution 12 -q -o " + q(out) + " --report " + q(report));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("have no estimate (NaN"), std::string::npos) << r.err;
+  const Ply ply = read_ply(out);
+  check_curvature_values(ply);
+  size_t none = 0;
+  for (double s : ply.vertex.at("source")) none += s == 0.0 ? 1 : 0;
+  std::ifstream in(report);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["mesh_curvature"]["unreached_vertices"].get<int64_t>(), static_cast<int64_t>(none));
+  EXPECT_GT(none, ply.vertex.at("source").size() / 100);
 }
 
 TEST_F(CurvatureCli, PointsPlyCarriesBothSidesCurvatures) {

@@ -1,6 +1,7 @@
 // Stage 5 as one call: the boundary's principal curvatures at every mesh vertex from the
 // medial points alone (docs/curvature.md). It chains
-//   medial_curvature()          Damon's radial shape operator per sheet point and side,
+//   medial_curvature()          Damon's radial shape operator per sheet point and side (when
+//                               per_point, or for SideAverage; else medial_spokes()),
 //   find_medial_curve_points()  the axes of tubes, where the locus is a curve,
 //   canal_curvature()           the canal surface's curvature on those tubes' vertices,
 //   map_curvature_to_mesh()     the spoke jet (or side average) onto every other vertex.
@@ -26,6 +27,10 @@ namespace medial {
 inline constexpr double kCurvatureMinObjectAngle = 0.2;
 
 struct BoundaryCurvatureOptions {
+  // Also run medial_curvature(), the radial shape operator at every sheet point and side
+  // (several seconds at resolution 256: a neighbour search per point). The spoke jet needs
+  // only the spokes; SideAverage and the points PLY's per-side curvatures need this.
+  bool per_point = false;
   MedialCurvatureOptions medial;
   MedialCurveOptions curves;
   CanalCurvatureOptions canal;

@@ -13,10 +13,10 @@
 // A pipe (r constant) gives the torus's k_across = -kappa cos(phi) / (1 - r kappa cos(phi))
 // with cos(phi) = w . a / |a|.
 //
-// Per mesh vertex v: the curve points whose ball v lies on (|v - x| - r <= contact
-// tolerance), and of those the one whose axis is most nearly orthogonal to v - x; a local
+// Per mesh vertex v: of the curve points whose ball v lies on (| |v - x| - r | <= contact
+// tolerance), the one it lies on most nearly; a local
 // model c(s) = c0 + c1 s + c2 s^2 / 2, r(s) = r0 + r1 s + r2 s^2 / 2 is fitted by Gaussian-
-// weighted least squares to the curve points within `window` of it (their tangents within
+// weighted least squares to the curve points within the window W of it (their tangents within
 // acos(min_tangent_dot)); s_v puts v on the characteristic circle of c(s_v). Where s_v lies
 // beyond the fitted points by more than a voxel, v is on the end ball's cap: k1 = k2 = 1 / r
 // there (a capsule's hemispheres, a pipe's closed ends).
@@ -32,7 +32,8 @@
 namespace medial {
 
 struct CanalCurvatureOptions {
-  // W, the local fit's reach along the curve, x h (>= 2). sigma of its Gaussian weights: W / 2.
+  // W, the local fit's reach along the curve, x h (>= 2), and at least half the tube's radius.
+  // sigma of its Gaussian weights: W / 2.
   double window_rel_voxel = 8.0;
   // A vertex lies on a curve point's ball when |v - x| - r is at most this x h (> 0).
   double contact_tolerance_rel_voxel = 1.0;

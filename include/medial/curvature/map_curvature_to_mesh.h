@@ -1,23 +1,24 @@
-// Per-vertex curvature of the input mesh from the medial boundary samples (spec 7, our
-// design: the paper only says the estimates are projected onto B and gaps are filled from
-// neighbouring surface points).
-//
-// 1. Every valid side of a medial point is a boundary sample: its point b = x + U, normal
-//    n_b = U^ and tensor II_b = k1 d1 d1^T + k2 d2 d2^T.
-// 2. Each vertex v (normal n_v, Max weights) averages the samples within `radius` whose
-//    normals agree (n_b . n_v > min_normal_dot), weighted by exp(-|b - v|^2 / 2 sigma^2)
-//    (radius and sigma scale with the medial smoothing sigma, which already spans a facet)
-//    (n_b . n_v), each tensor re-expressed in v's frame (trimesh2's proj_curv): "measured".
-// 3. Vertices that no sample reaches take, ring by ring, the point-area-weighted average of
-//    their measured or already filled 1-ring neighbours' tensors: "propagated". A ring only
-//    reads the tensors of earlier rings, so the result does not depend on vertex order.
-// 1'. Where the medial locus is a curve, canal_curvature() gives the vertices on its balls
-//    the canal surface's curvature (source Curve); they are not averaged with sheet samples.
-// 4. A connected component of the mesh that no sample reaches at all (a sphere, whose medial
-//    locus is its centre) and whose vertices all lie on one medial ball, within
-//    cap_tolerance_rel_sigma x sigma of its sphere, gets that ball's curvature (+1/r, +1/r),
-//    exact for the union of spheres (spec 7.3's option); it counts as measured (`sphere_cap`).
-//    Brute force over the balls, skipped (and reported) past 2e8 vertex-ball pairs.
+// Per-vertex curvature of the input mesh from the medial points (docs/curvature.md, "What
+// runs"; our design: the paper only says the estimates are projected onto the boundary and
+// gaps are filled from neighbouring surface points). In this order:
+// 1. Sphere caps. A connected component whose vertices are equidistant from their centroid
+//    (within 2 cap tolerances) and all lie on one medial ball, within cap_tolerance_rel_sigma
+//    x sigma of its sphere, gets that ball's curvature (+1/r, +1/r), exact for the union of
+//    spheres (a sphere's medial locus is its centre; the points there come from the facets'
+//    own bisector sheets). Brute force over the balls, skipped (and reported) past 2e8
+//    vertex-ball pairs. Source Measured, counted in `sphere_cap`.
+// 2. Medial curves: where canal_curvature() has a value (a vertex on a tube's ball), the canal
+//    surface's curvature. Source Curve.
+// 3. Measured, by `estimator`:
+//    SpokeJet (default): the SpokeJet fit (spoke_jet.h) of the spokes' feet around the vertex.
+//    SideAverage: every valid side of a medial point is a sample (point b = x + U, normal U^,
+//    tensor k1 d1 d1^T + k2 d2 d2^T); the vertex averages those within `radius` whose normals
+//    agree (U^ . n_v > min_normal_dot), weighted by exp(-|b - v|^2 / 2 sigma^2) (U^ . n_v),
+//    each tensor re-expressed in v's frame (trimesh2's proj_curv).
+// 4. Propagated: vertices left take, ring by ring, the point-area-weighted average of their
+//    known 1-ring neighbours' tensors. A ring only reads the tensors of earlier rings, so the
+//    result does not depend on vertex order.
+// 5. The rest have no estimate: NaN in k1, k2, d1 and d2, source None.
 #pragma once
 
 #include <cstdint>
@@ -45,13 +46,15 @@ struct CurvatureMapOptions {
   CurvatureMapEstimator estimator = CurvatureMapEstimator::SpokeJet;
   // The spoke jet's largest radius rho, model units; when unset the larger of
   // jet_radius_rel_voxel x h and min(jet_radius_rel_edge x the median edge length,
-  // jet_radius_max_rel_voxel x h). The feet lie on the facets, whose sag the ball must average:
-  // the voxel term alone would shrink rho below a few facets at fine resolutions. The cap
-  // keeps long slivers (whose long edge says nothing of their sag) from inflating it.
+  // jet_radius_max_rel_bbox x the bounding box's diagonal). The feet lie on the facets, whose
+  // sag the ball must average, whatever the resolution: the voxel term alone shrinks rho below
+  // a few facets at fine resolutions (the blob at 512: 1.35 % median with rho = 24 h against
+  // 0.60 % at 256). The cap keeps long slivers, whose long edge says nothing of their sag,
+  // from inflating it.
   std::optional<double> jet_radius;
   double jet_radius_rel_voxel = 12.0;
   double jet_radius_rel_edge = 6.0;
-  double jet_radius_max_rel_voxel = 24.0;
+  double jet_radius_max_rel_bbox = 0.08;
   // Degree of the spoke jet's height function: 2, 3 or 4 (4: its quartic terms take up the
   // curvature's change across the ball, which biases a quadric by (rho / R)^2).
   int32_t jet_degree = 4;
@@ -88,6 +91,10 @@ struct MappedCurvature {
   int64_t samples = 0;                 // valid boundary samples
   double jet_radius = 0.0;             // rho of the spoke jet (model units; 0 for SideAverage)
 };
+
+// The spoke jet's rho for `mesh` at voxel size h under `options` (model units): jet_radius
+// when set, else the default above. `medial curvature --method jet` uses it too.
+double spoke_jet_radius(const TriangleMesh& mesh, double voxel_size, const CurvatureMapOptions& options);
 
 // `mesh` is the prepared input (outward normals). `canal`, when given, is canal_curvature()
 // on the same mesh: its vertices take the canal surface's curvature (source Curve) before

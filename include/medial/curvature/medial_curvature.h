@@ -70,8 +70,9 @@ enum class CurvatureValidity : uint8_t {
   TooFewNeighbours,  // x2's interpolation has too little support
   NearSingular,      // 1 - r kappa_r <= min_one_minus_r_kappa
   BelowResolution,   // |kappa| > 1/h
+  NotComputed,       // medial_spokes(): the spokes only, no per-point estimate
 };
-constexpr int kCurvatureValidityCount = 7;
+constexpr int kCurvatureValidityCount = 8;
 const char* curvature_validity_name(CurvatureValidity v);
 
 // One side (a or b) of every medial point: the boundary point x0 + U it maps to and the
@@ -102,5 +103,11 @@ struct MedialCurvature {
 // units; 0 leaves only the voxel term). Parallel over points; deterministic.
 MedialCurvature medial_curvature(const MedialPoints& points, const SheetSummary& sheets, double voxel_size,
                                  const MedialCurvatureOptions& options = {}, double median_edge_length = 0.0);
+
+// The same struct with the spokes only, for the spoke jet and the caps: point (x + U),
+// normal (the raw unit spoke), center, radius, the resolved sigma, delta and h; every side
+// NotComputed, k and d zero. Linear in the points, no neighbour search.
+MedialCurvature medial_spokes(const MedialPoints& points, double voxel_size, const MedialCurvatureOptions& options = {},
+                              double median_edge_length = 0.0);
 
 }  // namespace medial

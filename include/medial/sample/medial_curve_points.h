@@ -23,7 +23,7 @@
 //    directions only), the worst residual is at most max_residual_rel_radius x r, and x
 //    lies in the voxel (one point per voxel).
 // The points are fitted, not certified as the sheet points are: tests measure them against
-// closed-form axes (tests/analytic/test_medial_curves.cpp).
+// closed-form axes (tests/analytic/test_boundary_curvature.cpp, MedialCurvePoints).
 #pragma once
 
 #include <cstdint>
