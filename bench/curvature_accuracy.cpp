@@ -126,15 +126,6 @@ Errors errors_of(const Case& cs, const VertexCurvature& k, const std::vector<Sur
     const double sc = cs.relative ? std::max(std::abs(t.k1), std::abs(t.k2)) : cs.scale;
     if (t.k1 - t.k2 > 0.1 * sc) angle.push_back(std::acos(std::min(1.0, std::abs(dot(k.d1[v], t.d1)))));
   }
-  if (const char* dump = std::getenv("MEDIAL_BENCH_DUMP")) {
-    static int dumps = 0;
-    FILE* f = std::fopen((std::string(dump) + std::to_string(dumps++)).c_str(), "w");
-    for (size_t v = 0; v < k.size(); ++v) {
-      std::fprintf(f, "%g %g %g %g %g %g %g %g\n", truth[v].point.x, truth[v].point.y, truth[v].point.z, k.k1[v], k.k2[v],
-                   truth[v].k1, truth[v].k2, std::acos(std::min(1.0, dot(k.normal[v], truth[v].normal))));
-    }
-    std::fclose(f);
-  }
   Errors e;
   e.vertices = err.size();
   e.median = percentile(err, 0.5);
@@ -244,13 +235,6 @@ int main(int argc, char** argv) {
     if (!only.empty() && cs.name.find(only) == std::string::npos) continue;
     const PreparedMesh prepared = prepare_mesh(cs.mesh);
     const TriangleMesh& mesh = prepared.mesh;
-    if (const char* path = std::getenv("MEDIAL_BENCH_MESH")) {
-      FILE* f = std::fopen((std::string(path) + cs.name.substr(0, 4) + std::to_string(mesh.triangles.size()) + ".off").c_str(), "w");
-      std::fprintf(f, "OFF\n%zu %zu 0\n", mesh.vertices.size(), mesh.triangles.size());
-      for (const Vec3& p : mesh.vertices) std::fprintf(f, "%.17g %.17g %.17g\n", p.x, p.y, p.z);
-      for (const auto& t : mesh.triangles) std::fprintf(f, "3 %d %d %d\n", t[0], t[1], t[2]);
-      std::fclose(f);
-    }
     std::vector<SurfaceCurvature> truth(mesh.vertices.size());
     for (size_t v = 0; v < truth.size(); ++v) truth[v] = cs.truth(mesh.vertices[v]);
     if (!convergence) {

@@ -28,7 +28,7 @@ From the three curvature PLYs (vertex k1, k2, source) it prints, in Markdown:
   vertex's source (measured, propagated, on a medial curve).
 
 Needs numpy (Debian's /usr/bin/python3 has it) and a built `medial` (--medial). At the defaults
-it takes a few minutes on 2 cores; venus (100k triangles) is the slowest.
+it takes under a minute on 2 idle cores, about half of it venus (100k triangles).
 """
 import argparse
 import json
@@ -167,7 +167,7 @@ def run_mesh(medial, mesh, args, workdir):
 # ---------------------------------------------------------------------------------------------
 
 def difference(a, b, fs):
-    """max(|dk1|, |dk2|) x fs over the vertices where both are finite: (median, p90, count)."""
+    """max(|dk1|, |dk2|) x fs over the vertices where both are finite: (median, p90, count, mask)."""
     ok = np.isfinite(a["k1"]) & np.isfinite(a["k2"]) & np.isfinite(b["k1"]) & np.isfinite(b["k2"])
     d = np.maximum(np.abs(a["k1"][ok] - b["k1"][ok]), np.abs(a["k2"][ok] - b["k2"][ok])) * fs
     if not len(d):
