@@ -138,6 +138,12 @@ void SpokeJetOptions::validate() const {
   if (degree < 2 || degree > 4) throw InvalidInputError("spoke jet degree must be 2, 3 or 4");
   if (!(min_normal_dot > -1.0 && min_normal_dot < 1.0)) throw InvalidInputError("spoke jet min_normal_dot must be in (-1, 1)");
   if (!(min_spread >= 0.0 && min_spread < 1.0)) throw InvalidInputError("spoke jet min_spread must be in [0, 1)");
+  if (fallback_degree != 0 && (fallback_degree < 2 || fallback_degree > 4)) {
+    throw InvalidInputError("spoke jet fallback_degree must be 0 (none), 2, 3 or 4");
+  }
+  if (!(fallback_min_spread >= 0.0 && fallback_min_spread < 1.0)) {
+    throw InvalidInputError("spoke jet fallback_min_spread must be in [0, 1)");
+  }
   if (!(max_radius_curvature > 0.0 && max_radius_curvature <= 4.0)) {
     throw InvalidInputError("spoke jet max_radius_curvature must be in (0, 4]");
   }
@@ -245,7 +251,18 @@ std::optional<PrincipalCurvatures> SpokeJet::at(const Vec3& p, const Vec3& n, Ve
   });
   // Twice: in the frame of n, then in the frame of the normal the first fit found, so that
   // n (the mesh's vertex normal) only chooses the samples.
-  const Fit first = fit_jet(near, frame_of(n), rho, options_.degree, options_.min_spread);
+  // Where the full fit is refused (samples on one side: a crest where a sheet ends, an edge),
+  // a quadric over a thinner spread is tried before leaving the vertex to propagation: on
+  // the real meshes it raised the class agreement with the jet by 4-10 points (rocker_arm
+  // 60 -> 70 %), and no analytic case changed by more than 0.04 points.
+  int degree = options_.degree;
+  double min_spread = options_.min_spread;
+  Fit first = fit_jet(near, frame_of(n), rho, degree, min_spread);
+  if (!first.ok && options_.fallback_degree > 0) {
+    degree = options_.fallback_degree;
+    min_spread = options_.fallback_min_spread;
+    first = fit_jet(near, frame_of(n), rho, degree, min_spread);
+  }
   if (!first.ok) return std::nullopt;
   const TangentFrame frame = frame_of(first.normal);
   // The ball must stay small against the curvature radius: the height of a circle of radius
@@ -254,8 +271,8 @@ std::optional<PrincipalCurvatures> SpokeJet::at(const Vec3& p, const Vec3& n, Ve
   // rho' = max_radius_curvature / |k|max when that is smaller, but not below rho / 3.
   const double k_max = spectral_norm(first.ku, first.kuv, first.kv);
   const double radius = std::clamp(options_.max_radius_curvature / std::max(k_max, 1e-300), rho / 3.0, rho);
-  Fit f = fit_jet(near, frame, radius, options_.degree, options_.min_spread);
-  if (!f.ok && radius < rho) f = fit_jet(near, frame, rho, options_.degree, options_.min_spread);
+  Fit f = fit_jet(near, frame, radius, degree, min_spread);
+  if (!f.ok && radius < rho) f = fit_jet(near, frame, rho, degree, min_spread);
   if (!f.ok) return std::nullopt;
   normal = f.normal;
   // Principal values and directions of the tensor in (frame.u, frame.v); the small tilt of the

@@ -408,13 +408,13 @@ TEST_F(CurvatureCli, JetMethodWorksAtTheSpokeJetsScale) {
   EXPECT_EQ(jet["mesh_curvature"]["unreached_vertices"].get<int64_t>(), 0);
 }
 
-// Where no vertex can be estimated (spot.obj at resolution 12: 96 medial points, too few for
-// any jet), the run still succeeds, but every vertex is NaN with source 0, and stderr says so
+// Where no vertex can be estimated (spot.obj at resolution 6: 26 medial points, too few for
+// any jet, even the quadric fallback's), the run still succeeds, but every vertex is NaN with source 0, and stderr says so
 // even with -q.
 TEST_F(CurvatureCli, NoEstimateIsNaNAndSaysSo) {
   const std::string out = dir_.file("c.ply"), report = dir_.file("r.json");
   const std::string spot = std::string(MEDIAL_SOURCE_DIR) + "/data/spot.obj";
-  const CliRun r = cli("curvature " + q(spot) + " --resolution 12 -q -o " + q(out) + " --report " + q(report));
+  const CliRun r = cli("curvature " + q(spot) + " --resolution 6 -q -o " + q(out) + " --report " + q(report));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("have no estimate (NaN"), std::string::npos) << r.err;
   const Ply ply = read_ply(out);

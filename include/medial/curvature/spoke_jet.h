@@ -42,6 +42,10 @@ struct SpokeJetOptions {
   // The smaller eigenvalue of the samples' weighted second moment in the tangent plane over
   // their mean at least this ([0, 1)): samples on one side only (a sheet's rim) are refused.
   double min_spread = 0.1;
+  // Where the fit is refused, one more with this degree (0: none) and spread bound, before
+  // the vertex is left to propagation.
+  int32_t fallback_degree = 2;
+  double fallback_min_spread = 0.01;
   // The second fit's radius: at most this / |k|max of the first, and at least rho / 3 (where
   // that fit fails, rho again). (0, 4].
   double max_radius_curvature = 0.6;
