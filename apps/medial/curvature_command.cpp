@@ -168,6 +168,7 @@ int run_curvature(const CurvatureArgs& args) {
       mapped ? mapped->source
       : jet  ? jet_source
              : std::vector<CurvatureSource>(mesh.vertices.size(), CurvatureSource::Measured);
+  const auto without = static_cast<int64_t>(std::count(source.begin(), source.end(), CurvatureSource::None));
   write_curvature_ply(args.output_path, mesh, result, source, colours_of(result, cscale));
   if (!args.points_path.empty()) {
     PointsPlyExtras extras;
@@ -199,12 +200,10 @@ int run_curvature(const CurvatureArgs& args) {
     report["parameters"]["colour_scale"] = cscale;
     report["times_s"]["rusinkiewicz"] = baseline_s;
     if (jet) {
-      int64_t none = 0;
-      for (CurvatureSource c : jet_source) none += c == CurvatureSource::None ? 1 : 0;
       report["parameters"]["jet_radius"] = jet_options.radius;
       report["parameters"]["jet_degree"] = jet_options.degree;
-      report["mesh_curvature"] = {{"measured_vertices", static_cast<int64_t>(jet_source.size()) - none},
-                                  {"unreached_vertices", none}};
+      report["mesh_curvature"] = {{"measured_vertices", static_cast<int64_t>(jet_source.size()) - without},
+                                  {"unreached_vertices", without}};
       report["compare"] = compare_json(baseline, *jet, jet_source, cscale);
       report["times_s"]["jet"] = jet_s;
     }
@@ -244,7 +243,6 @@ int run_curvature(const CurvatureArgs& args) {
 
   // Never silent: vertices without an estimate are NaN in the output, and many of them is
   // worth a warning even under --quiet (stderr, not the summary).
-  const auto without = static_cast<int64_t>(std::count(source.begin(), source.end(), CurvatureSource::None));
   if (without * 100 > static_cast<int64_t>(mesh.vertices.size())) {
     std::fprintf(stderr,
                  "medial curvature: warning: %lld of %zu vertices (%.1f %%) have no estimate (NaN k1, k2, source 0)\n",

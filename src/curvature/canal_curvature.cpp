@@ -7,31 +7,16 @@
 #include <limits>
 
 #include "detail/cell_index.h"
+#include "detail/solve_3x3.h"
 #include "medial/errors.h"
 
 namespace medial {
 
 namespace {
 
-Vec3 unit(const Vec3& v) { return v * (1.0 / norm(v)); }
-
-// Solves the symmetric 3x3 system m y = b (Cramer); false when singular.
+// Solves m y = b; false when m is singular against its diagonal.
 bool solve3(const double m[3][3], const double b[3], double y[3]) {
-  auto det3 = [](const double a[3][3]) {
-    return a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
-           a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
-  };
-  const double d = det3(m);
-  const double scale = m[0][0] * m[1][1] * m[2][2];
-  if (!(std::abs(d) > 1e-12 * std::abs(scale))) return false;
-  for (int k = 0; k < 3; ++k) {
-    double a[3][3];
-    for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 3; ++j) a[i][j] = j == k ? b[i] : m[i][j];
-    }
-    y[k] = det3(a) / d;
-  }
-  return true;
+  return detail::solve_3x3(m, b, y, 1e-12 * std::abs(m[0][0] * m[1][1] * m[2][2]));
 }
 
 // The local model c(s) = c0 + c1 s + c2 s^2 / 2, r(s) = r0 + r1 s + r2 s^2 / 2 about one
@@ -160,16 +145,16 @@ CanalCurvature canal_curvature(const TriangleMesh& mesh, const MedialCurvePoints
     if (sv < lc.s_min - h || sv > lc.s_max + h || !(std::abs(f1) <= 1e-6 * window)) {
       // Beyond the curve's end: the end ball's cap, an umbilic sphere about the end's centre.
       const double s_end = sv < lc.s_min ? lc.s_min : lc.s_max;
-      const Vec3 u = unit(v - lc.c(s_end));
-      const Vec3 axis = std::abs(u.x) < 0.6 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+      const Vec3 u = normalized(v - lc.c(s_end));
+      const TangentFrame frame = tangent_frame(u);  // an umbilic: any tangent pair
       out.normal[vi] = u;
       pc.k1 = pc.k2 = 1.0 / lc.r(s_end);
-      pc.d1 = unit(axis - u * dot(axis, u));
-      pc.d2 = cross(u, pc.d1);
+      pc.d1 = frame.u;
+      pc.d2 = frame.v;
       out.part[vi] = CanalPart::Cap;
       return;
     }
-    const Vec3 u = unit(v - c);
+    const Vec3 u = normalized(v - c);
     out.normal[vi] = u;
     // Arclength derivatives: d/ds_arc = (1 / |c'|) d/ds.
     const double r = lc.r(sv);
@@ -179,13 +164,13 @@ CanalCurvature canal_curvature(const TriangleMesh& mesh, const MedialCurvePoints
     const Vec3 a = acc - t * dot(acc, t);  // the curvature vector, orthogonal to t
     if (!(std::abs(r1) < 0.95)) return;
     const double q = std::sqrt(1.0 - r1 * r1);
-    const Vec3 w = unit(u + t * r1);
+    const Vec3 w = normalized(u + t * r1);
     const double X = -(dot(a, w) + r2 / q);
     const double denominator = q + r * X;
     if (!(std::abs(denominator) > 1e-3)) return;
     const double k_circle = 1.0 / r, k_across = X / denominator;
-    const Vec3 e_circle = unit(cross(t, w));
-    const Vec3 e_across = unit(t * q + w * r1);
+    const Vec3 e_circle = normalized(cross(t, w));
+    const Vec3 e_across = normalized(t * q + w * r1);
     if (k_circle >= k_across) {
       pc.k1 = k_circle, pc.k2 = k_across, pc.d1 = e_circle;
     } else {

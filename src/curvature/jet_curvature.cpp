@@ -117,16 +117,6 @@ struct Scratch {
   std::vector<double> design;  // row-major, rows x width: the unknowns' columns, the rhs, padding
 };
 
-// Orthonormal tangent pair (u, w) with u x w = n (n unit): Duff et al. (2017), "Building an
-// orthonormal basis, revisited", then w recomputed as n x u.
-void tangent_basis(const Vec3& n, Vec3& u, Vec3& w) {
-  const double sign = std::copysign(1.0, n.z);
-  const double a = -1.0 / (sign + n.z);
-  const double b = n.x * n.y * a;
-  u = normalized(Vec3{1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x});
-  w = cross(n, u);
-}
-
 // Least squares min |A x - r| by Householder QR. `a` holds `rows` rows of Width doubles
 // (row-major): the m columns of A, then r, then zero padding (Width is a multiple of 4 so
 // that the row loops vectorize). Columns are first scaled to unit norm. Returns false when
@@ -278,8 +268,8 @@ VertexResult fit_vertex(const TriangleMesh& mesh, const EdgeGraph& graph, const 
   const double inv_h2 = inv_h * inv_h;
 
   // Step 3: local frame; step 4: weighted design matrix, rows with zero weight left out.
-  Vec3 u, w;
-  tangent_basis(nc, u, w);
+  const TangentFrame tf = tangent_frame(nc);
+  const Vec3 u = tf.u, w = tf.v;
   std::size_t rows = 0;
   for (const Candidate& t : s.taken) {
     const double t2 = t.d2 * inv_h2;

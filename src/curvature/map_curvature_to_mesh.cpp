@@ -3,9 +3,10 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <memory>
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <optional>
 
 #include "detail/cell_index.h"
 #include "medial/curvature/spoke_jet.h"
@@ -36,10 +37,9 @@ std::vector<BoundarySample> boundary_samples(const MedialCurvature& medial) {
 // Samples hashed into cubic cells of edge `cell`: a ball of radius <= cell lies in the 27
 // cells around its centre's (the index's wrap-around only adds candidates, which the
 // distance test drops).
-template <typename Sample>
 class SampleGrid {
  public:
-  SampleGrid(const std::vector<Sample>& samples, double cell)
+  SampleGrid(const std::vector<BoundarySample>& samples, double cell)
       : cell_(cell), index_(samples.size(), [&](size_t n) { return cell_of(samples[n].point); }) {}
   template <typename Visit>
   void for_each_near(const Vec3& p, Visit&& visit) const {
@@ -124,7 +124,9 @@ MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurv
   const std::vector<double> areas = point_areas(mesh);
 
   const std::vector<BoundarySample> samples = boundary_samples(medial);
-  const SampleGrid<BoundarySample> grid(samples, radius);
+  // The side average's index; the spoke jet has its own.
+  std::optional<SampleGrid> grid;
+  if (options.estimator == CurvatureMapEstimator::SideAverage) grid.emplace(samples, radius);
   const double h = medial.voxel_size;
   std::unique_ptr<SpokeJet> jet;
   if (options.estimator == CurvatureMapEstimator::SpokeJet) {
@@ -215,7 +217,6 @@ MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurv
     }
   }
 
-
   if (canal && canal->part.size() != n_vertices) {
     throw InvalidInputError("map_curvature_to_mesh: the canal curvature does not match the mesh's vertices");
   }
@@ -244,7 +245,7 @@ MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurv
       return;
     }
     TensorMean mean;
-    grid.for_each_near(p, [&](int32_t s) {
+    grid->for_each_near(p, [&](int32_t s) {
       const BoundarySample& b = samples[s];
       const Vec3 d = b.point - p;
       const double d2 = dot(d, d);
@@ -299,10 +300,7 @@ MappedCurvature map_curvature_to_mesh(const TriangleMesh& mesh, const MedialCurv
     switch (out.source[v]) {
       case CurvatureSource::Measured: ++out.measured; break;
       case CurvatureSource::Propagated: ++out.propagated; break;
-      case CurvatureSource::Curve:
-        ++out.curve;
-        out.curve_caps += canal->part[v] == CanalPart::Cap ? 1 : 0;
-        break;
+      case CurvatureSource::Curve: ++out.curve; break;
       case CurvatureSource::None: ++out.unreached; continue;
     }
     c.set(v, diagonalize_curvature(frames[v], tensor[v].ku, tensor[v].kuv, tensor[v].kv));

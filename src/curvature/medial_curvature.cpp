@@ -125,6 +125,12 @@ void MedialCurvatureOptions::validate() const {
   }
 }
 
+double MedialCurvatureOptions::resolved_smoothing_sigma(double h, double median_edge_length) const {
+  return smoothing_sigma ? *smoothing_sigma
+                         : std::max(smoothing_sigma_rel_voxel * h,
+                                    std::min(smoothing_sigma_rel_edge * median_edge_length, smoothing_sigma_max_rel_voxel * h));
+}
+
 MedialCurvature medial_curvature(const MedialPoints& p, const SheetSummary& sheets, double h,
                                  const MedialCurvatureOptions& options, double median_edge_length) {
   options.validate();
@@ -137,10 +143,7 @@ MedialCurvature medial_curvature(const MedialPoints& p, const SheetSummary& shee
   if (!(median_edge_length >= 0.0 && std::isfinite(median_edge_length))) {
     throw InvalidInputError("medial_curvature: median_edge_length must be >= 0");
   }
-  rs.sigma = options.smoothing_sigma ? *options.smoothing_sigma
-                                     : std::max(options.smoothing_sigma_rel_voxel * h,
-                                                std::min(options.smoothing_sigma_rel_edge * median_edge_length,
-                                                         options.smoothing_sigma_max_rel_voxel * h));
+  rs.sigma = options.resolved_smoothing_sigma(h, median_edge_length);
   rs.delta = options.step_rel_voxel * h;
   rs.cos_normal = std::cos(options.max_normal_angle);
   // Every neighbour used lies within 3 sigma of x0, or of x2 = x0 + delta v2 (so within
@@ -373,11 +376,7 @@ MedialCurvature medial_spokes(const MedialPoints& p, double h, const MedialCurva
   MedialCurvature out;
   out.center = p.position;
   out.radius = p.radius;
-  out.smoothing_sigma = options.smoothing_sigma
-                            ? *options.smoothing_sigma
-                            : std::max(options.smoothing_sigma_rel_voxel * h,
-                                       std::min(options.smoothing_sigma_rel_edge * median_edge_length,
-                                                options.smoothing_sigma_max_rel_voxel * h));
+  out.smoothing_sigma = options.resolved_smoothing_sigma(h, median_edge_length);
   out.step = options.step_rel_voxel * h;
   out.voxel_size = h;
   for (auto [side, spoke] : {std::pair<BoundarySide*, const std::vector<Vec3>*>{&out.a, &p.spoke_a}, {&out.b, &p.spoke_b}}) {

@@ -13,8 +13,6 @@ namespace {
 
 constexpr int kMaxUnknowns = 15;
 
-Vec3 unit(const Vec3& v) { return v * (1.0 / norm(v)); }
-
 int unknowns_of(int degree) { return degree == 4 ? 15 : degree == 3 ? 10 : 6; }
 
 // Solves the symmetric positive definite system a x = b of size n by Cholesky; false when
@@ -46,12 +44,6 @@ bool solve_spd(double a[kMaxUnknowns][kMaxUnknowns], const double b[kMaxUnknowns
     x[i] = sum / l[i][i];
   }
   return true;
-}
-
-TangentFrame frame_of(const Vec3& n) {
-  const Vec3 axis = std::abs(n.x) < 0.6 ? Vec3{1, 0, 0} : std::abs(n.y) < 0.6 ? Vec3{0, 1, 0} : Vec3{0, 0, 1};
-  const Vec3 u = unit(axis - n * dot(axis, n));
-  return {u, cross(n, u), n};
 }
 
 // A fitted jet at one scale: the tensor [[ku, kuv], [kuv, kv]] in (frame.u, frame.v) and the
@@ -124,7 +116,7 @@ Fit fit_jet(const std::vector<Sample>& samples, const TangentFrame& frame, doubl
   // within 60 degrees of n): such a value is a failed fit, not a measurement.
   fit.ok = fit.ok && spectral_norm(X[3], X[4], X[5]) / (W * rho) <= 2.0 / rho;
   fit.frame = frame;
-  fit.normal = unit(frame.n - frame.u * c1 - frame.v * c2);
+  fit.normal = normalized(frame.n - frame.u * c1 - frame.v * c2);
   fit.ku = -X[3] / (W * rho);
   fit.kuv = -X[4] / (W * rho);
   fit.kv = -X[5] / (W * rho);
@@ -183,7 +175,7 @@ void collect_spokes(const MedialCurvature& medial, std::vector<Vec3>& points, st
 
 }  // namespace
 
-SpokeJet::SpokeJet(const MedialCurvature& medial, const SpokeJetOptions& options) : options_(options), impl_(nullptr) {
+SpokeJet::SpokeJet(const MedialCurvature& medial, const SpokeJetOptions& options) : options_(options) {
   options.validate();
   std::vector<Vec3> points, directions;
   collect_spokes(medial, points, directions);
@@ -231,12 +223,10 @@ SpokeJet::SpokeJet(const MedialCurvature& medial, const SpokeJetOptions& options
     points = std::move(thin_points);
     directions = std::move(thin_directions);
   }
-  impl_ = new Impl(std::move(points), std::move(directions), options.radius);
+  impl_ = std::make_unique<Impl>(std::move(points), std::move(directions), options.radius);
 }
 
-SpokeJet::~SpokeJet() { delete impl_; }
-
-size_t SpokeJet::samples() const { return impl_->point.size(); }
+SpokeJet::~SpokeJet() = default;
 
 std::optional<PrincipalCurvatures> SpokeJet::at(const Vec3& p, const Vec3& n, Vec3& normal) const {
   const double rho = options_.radius;
@@ -257,14 +247,14 @@ std::optional<PrincipalCurvatures> SpokeJet::at(const Vec3& p, const Vec3& n, Ve
   // 60 -> 70 %), and no analytic case changed by more than 0.04 points.
   int degree = options_.degree;
   double min_spread = options_.min_spread;
-  Fit first = fit_jet(near, frame_of(n), rho, degree, min_spread);
+  Fit first = fit_jet(near, tangent_frame(n), rho, degree, min_spread);
   if (!first.ok && options_.fallback_degree > 0) {
     degree = options_.fallback_degree;
     min_spread = options_.fallback_min_spread;
-    first = fit_jet(near, frame_of(n), rho, degree, min_spread);
+    first = fit_jet(near, tangent_frame(n), rho, degree, min_spread);
   }
   if (!first.ok) return std::nullopt;
-  const TangentFrame frame = frame_of(first.normal);
+  const TangentFrame frame = tangent_frame(first.normal);
   // The ball must stay small against the curvature radius: the height of a circle of radius
   // R over |x| <= rho has terms (x / R)^6 / 16 beyond the quartic, a bias of a few per cent
   // at rho / R = 0.6 (measured on the thick wall's concave side). The second fit is made over
@@ -283,7 +273,7 @@ std::optional<PrincipalCurvatures> SpokeJet::at(const Vec3& p, const Vec3& n, Ve
   pc.k1 = half_trace + root;
   pc.k2 = half_trace - root;
   const Vec3 d1 = frame.u * std::cos(angle) + frame.v * std::sin(angle);
-  pc.d1 = unit(d1 - f.normal * dot(d1, f.normal));
+  pc.d1 = normalized(d1 - f.normal * dot(d1, f.normal));
   pc.d2 = cross(f.normal, pc.d1);
   return pc;
 }

@@ -217,4 +217,12 @@ std::vector<TangentFrame> vertex_frames(const TriangleMesh& mesh, const std::vec
   return frames;
 }
 
+TangentFrame tangent_frame(const Vec3& n) {
+  const double sign = std::copysign(1.0, n.z);
+  const double a = -1.0 / (sign + n.z);
+  const double b = n.x * n.y * a;
+  const Vec3 u = normalized(Vec3{1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x});
+  return {u, cross(n, u), n};
+}
+
 }  // namespace medial

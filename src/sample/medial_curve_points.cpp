@@ -7,6 +7,7 @@
 #include <cmath>
 #include <optional>
 
+#include "detail/solve_3x3.h"
 #include "medial/errors.h"
 
 namespace medial {
@@ -94,21 +95,9 @@ std::optional<Circle> fit_circle(const std::vector<std::array<double, 2>>& p) {
         for (int j = 0; j < 3; ++j) jtj[i][j] += row[i] * row[j];
       }
     }
-    // Solve jtj delta = -jte (3x3, Cramer).
-    auto det3 = [](const double m[3][3]) {
-      return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-             m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-    };
-    const double d0 = det3(jtj);
-    if (!(std::abs(d0) > 0)) break;
+    const double rhs[3] = {-jte[0], -jte[1], -jte[2]};
     double delta[3];
-    for (int k = 0; k < 3; ++k) {
-      double m[3][3];
-      for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) m[i][j] = j == k ? -jte[i] : jtj[i][j];
-      }
-      delta[k] = det3(m) / d0;
-    }
+    if (!detail::solve_3x3(jtj, rhs, delta, 0.0)) break;
     uc += delta[0], vc += delta[1], c.r += delta[2];
     if (std::abs(delta[0]) + std::abs(delta[1]) + std::abs(delta[2]) < 1e-14 * c.r) break;
   }
@@ -116,8 +105,6 @@ std::optional<Circle> fit_circle(const std::vector<std::array<double, 2>>& p) {
   c.cy = vc + my;
   return c;
 }
-
-Vec3 unit(const Vec3& v) { return v * (1.0 / norm(v)); }
 
 }  // namespace
 
@@ -296,8 +283,8 @@ MedialCurvePoints find_medial_curve_points(const DistanceQuery& query, const Med
     if (!(mu[1] >= options.min_fan_spread && mu[0] <= options.max_fan_thickness * mu[1])) return;
     found[f].fan = true;
     // 2. Circle fit of the ring's feet in the plane orthogonal to t.
-    const Vec3 t = unit(e[0]);
-    const Vec3 e1 = unit(e[2] - t * dot(e[2], t));
+    const Vec3 t = normalized(e[0]);
+    const Vec3 e1 = normalized(e[2] - t * dot(e[2], t));
     const Vec3 e2 = cross(t, e1);
     std::vector<std::array<double, 2>> feet;
     feet.reserve(static_cast<size_t>(options.ring_samples));

@@ -70,7 +70,7 @@ PipelineRun run_pipeline(const TriangleMesh& input, int resolution, const std::s
               "caps), %lld measured, %lld propagated, %lld none; rho %.4f; %.1f s\n",
               name.c_str(), resolution, run.mesh.vertices.size(), run.h, run.points, run.bc.curves.size(),
               static_cast<long long>(run.bc.curves.fan_voxels), static_cast<long long>(m.curve),
-              static_cast<long long>(m.curve_caps), static_cast<long long>(m.measured),
+              static_cast<long long>(run.bc.canal.cap_vertices), static_cast<long long>(m.measured),
               static_cast<long long>(m.propagated), static_cast<long long>(m.unreached), m.jet_radius, run.seconds);
   return run;
 }

@@ -8,7 +8,7 @@
 // barycentric inside test, else the minimum over the three edge segments. Everything is double
 // precision and O(#triangles) per query, meant for test meshes of a few thousand triangles.
 //
-// Conventions (spec algorithm.md §1): D(p) = distance from p to the boundary, g = (p - B(p)) /
+// Conventions (docs/medial-points.md, "Notation"): D(p) = distance from p to the boundary, g = (p - B(p)) /
 // D(p) points away from the foot point B(p), a spoke U = B(x) - x points from x to its foot
 // point. The object angle of a medial point is half the angle between its two spokes
 // (theta = 1/2 arccos(U_a . U_b / r^2)); pi/2 for opposite spokes. Lengths in model units,

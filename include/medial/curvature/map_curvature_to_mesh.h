@@ -84,7 +84,6 @@ struct MappedCurvature {
   std::vector<CurvatureSource> source;  // #V
   int64_t measured = 0, propagated = 0, unreached = 0;
   int64_t curve = 0;                   // from a medial curve (source Curve), caps included
-  int64_t curve_caps = 0;              // of those: on the end ball of a curve
   int32_t rings = 0;                   // propagation rings used
   int64_t sphere_cap = 0;              // of the measured: on a medial ball's cap (step 4)
   bool caps_skipped = false;           // step 4 was too large to run

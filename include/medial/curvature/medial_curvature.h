@@ -59,6 +59,8 @@ struct MedialCurvatureOptions {
   // crease: neighbouring points share a foot point).
   double min_one_minus_r_kappa = 0.05;
   void validate() const;  // throws InvalidInputError naming the field
+  // sigma in model units at voxel size h for a mesh of median edge `median_edge_length`.
+  double resolved_smoothing_sigma(double h, double median_edge_length) const;
 };
 
 // Why a side has no curvature.

@@ -26,6 +26,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -67,13 +68,12 @@ class SpokeJet {
   // and in `normal` the fitted normal; none where too few samples surround p. Thread-safe.
   std::optional<PrincipalCurvatures> at(const Vec3& p, const Vec3& n, Vec3& normal) const;
 
-  size_t samples() const;
   double radius() const { return options_.radius; }
 
  private:
   struct Impl;
   SpokeJetOptions options_;
-  Impl* impl_;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace medial

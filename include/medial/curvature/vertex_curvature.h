@@ -68,6 +68,11 @@ struct VertexCurvature {
 // new_normal must be unit; (u, v) orthonormal.
 TangentFrame rotate_frame(const Vec3& u, const Vec3& v, const Vec3& new_normal);
 
+// Some orthonormal frame of the plane orthogonal to the unit vector n: {u, v = n x u, n},
+// continuous in n except where n.z changes sign (Duff et al. 2017, "Building an orthonormal
+// basis, revisited"). For fits that need a frame, not a particular one.
+TangentFrame tangent_frame(const Vec3& n);
+
 // trimesh2 proj_curv (spec 11.5): re-expresses the curvature tensor II = [[ku, kuv], [kuv, kv]]
 // given in the orthonormal basis (from.u, from.v) in the basis (to.u, to.v). `to` is first
 // rotated into the plane of `from` (rotate_frame(to.u, to.v, from.u x from.v)), so the two
