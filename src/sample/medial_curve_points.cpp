@@ -7,6 +7,7 @@
 #include <cmath>
 #include <optional>
 
+#include "detail/lattice_feet.h"
 #include "detail/solve_3x3.h"
 #include "medial/errors.h"
 
@@ -56,6 +57,27 @@ void symmetric_eigen3(std::array<std::array<double, 3>, 3> a, std::array<double,
     vectors[static_cast<size_t>(k)] = Vec3{v[0][c], v[1][c], v[2][c]};
   }
 }
+
+// The second moment G = (1/m) sum g g^T of m unit gradients, the fan test's matrix.
+struct GradientFan {
+  std::array<std::array<double, 3>, 3> G{};
+  int count = 0;
+  void add(const Vec3& g) {
+    const double gv[3] = {g.x, g.y, g.z};
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) G[static_cast<size_t>(i)][static_cast<size_t>(j)] += gv[i] * gv[j];
+    }
+    ++count;
+  }
+  // Eigenvalues ascending (mu[0] = mu3, the smallest; mu[1] = mu2) and their vectors.
+  void eigen(std::array<double, 3>& mu, std::array<Vec3, 3>& e) const {
+    auto mean = G;
+    for (auto& row : mean) {
+      for (double& x : row) x /= count;
+    }
+    symmetric_eigen3(mean, mu, e);
+  }
+};
 
 struct Circle {
   double cx = 0, cy = 0, r = 0;
@@ -137,11 +159,47 @@ MedialCurvePoints find_medial_curve_points(const DistanceQuery& query, const Med
   const double h = grid.voxel_size;
   const int32_t level = grid.finest_level;
 
-  // The voxels to search, and the feet of their corners: neighbouring voxels share corners,
-  // so each lattice point is queried once (packed (i, j, k), 21 bits each).
+  // Pre-tests on the flagged voxels' centre feet, which the octree already computed.
+  auto centre_gradient = [&](const VoxelIndex& u) -> std::optional<Vec3> {
+    const auto it = std::lower_bound(finest.begin(), finest.end(), u);
+    if (it == finest.end() || *it != u) return std::nullopt;
+    const ClosestPoint& cp = result.detect.centre_feet[static_cast<size_t>(it - finest.begin())];
+    if (!cp.inside || !(cp.distance > 0.0)) return std::nullopt;
+    return (grid.center(level, u) - cp.point) * (1.0 / cp.distance);
+  };
+  // Cheapest, first: some face neighbour's gradient turns by more than 25 degrees (the fan's
+  // neighbours within 1.5 h of the axis turn by at least 33; voxels in the bulk, away from
+  // any sheet, by a few).
+  auto gradient_turns = [&](const VoxelIndex& v, const Vec3& g0) {
+    for (int axis = 0; axis < 3; ++axis) {
+      for (int32_t step : {-1, 1}) {
+        VoxelIndex u = v;
+        u[static_cast<size_t>(axis)] += step;
+        const std::optional<Vec3> g = centre_gradient(u);
+        if (g && dot(*g, g0) < 0.9) return true;
+      }
+    }
+    return false;
+  };
+  // The fan test on the flagged 3x3x3 neighbours: around an axis the octree flags a thick
+  // tube of voxels, and their gradients already fan.
+  auto neighbours_fan = [&](const VoxelIndex& v) {
+    GradientFan fan;
+    for (int32_t di = -1; di <= 1; ++di) {
+      for (int32_t dj = -1; dj <= 1; ++dj) {
+        for (int32_t dk = -1; dk <= 1; ++dk) {
+          if (const std::optional<Vec3> g = centre_gradient({v[0] + di, v[1] + dj, v[2] + dk})) fan.add(*g);
+        }
+      }
+    }
+    if (fan.count < 4) return false;
+    std::array<double, 3> mu;
+    std::array<Vec3, 3> e;
+    fan.eigen(mu, e);
+    return mu[1] >= 0.5 * options.min_fan_spread;
+  };
   // A tube's axis is apart from the sheets: a voxel within 2 voxels of a sheet point is a
-  // sheet's neighbour (its rim, a junction), not an axis, and is not searched. This skips
-  // nearly every voxel of a shape without tubes before any distance query.
+  // sheet's neighbour (its rim, a junction), not an axis.
   auto near_sheet = [&](const VoxelIndex& v) {
     for (int32_t di = -2; di <= 2; ++di) {
       for (int32_t dj = -2; dj <= 2; ++dj) {
@@ -152,75 +210,19 @@ MedialCurvePoints find_medial_curve_points(const DistanceQuery& query, const Med
     }
     return false;
   };
-  // The fan test first on the centres of the flagged neighbours, whose feet are known: around
-  // an axis the octree flags a thick tube of voxels, and their gradients already fan.
-  auto neighbours_fan = [&](const VoxelIndex& v) {
-    std::array<std::array<double, 3>, 3> G{};
-    int samples = 0;
-    for (int32_t di = -1; di <= 1; ++di) {
-      for (int32_t dj = -1; dj <= 1; ++dj) {
-        for (int32_t dk = -1; dk <= 1; ++dk) {
-          const VoxelIndex u{v[0] + di, v[1] + dj, v[2] + dk};
-          const auto it = std::lower_bound(finest.begin(), finest.end(), u);
-          if (it == finest.end() || *it != u) continue;
-          const ClosestPoint& cp = result.detect.centre_feet[static_cast<size_t>(it - finest.begin())];
-          if (!cp.inside || !(cp.distance > 0.0)) continue;
-          const Vec3 g = (grid.center(level, u) - cp.point) * (1.0 / cp.distance);
-          const double gv[3] = {g.x, g.y, g.z};
-          for (int i = 0; i < 3; ++i) {
-            for (int j = 0; j < 3; ++j) G[static_cast<size_t>(i)][static_cast<size_t>(j)] += gv[i] * gv[j];
-          }
-          ++samples;
-        }
-      }
-    }
-    if (samples < 4) return false;
-    for (auto& row : G) {
-      for (double& x : row) x /= samples;
-    }
-    std::array<double, 3> mu;
-    std::array<Vec3, 3> e;
-    symmetric_eigen3(G, mu, e);
-    return mu[1] >= 0.5 * options.min_fan_spread;
-  };
-  // Cheaper still, first: some face neighbour's gradient turns by more than 25 degrees (the
-  // fan's neighbours within 1.5 h of the axis turn by at least 33; voxels in the bulk, away
-  // from any sheet, by a few).
-  auto gradient_turns = [&](size_t k) {
-    const VoxelIndex& v = finest[k];
-    const ClosestPoint& c0 = result.detect.centre_feet[k];
-    const Vec3 g0 = (grid.center(level, v) - c0.point) * (1.0 / c0.distance);
-    for (int axis = 0; axis < 3; ++axis) {
-      for (int32_t step : {-1, 1}) {
-        VoxelIndex u = v;
-        u[static_cast<size_t>(axis)] += step;
-        const auto it = std::lower_bound(finest.begin(), finest.end(), u);
-        if (it == finest.end() || *it != u) continue;
-        const ClosestPoint& cp = result.detect.centre_feet[static_cast<size_t>(it - finest.begin())];
-        if (!cp.inside || !(cp.distance > 0.0)) continue;
-        const Vec3 g = (grid.center(level, u) - cp.point) * (1.0 / cp.distance);
-        if (dot(g, g0) < 0.9) return true;
-      }
-    }
-    return false;
-  };
   std::vector<uint8_t> searched(finest.size(), 0);
   tbb::parallel_for(size_t{0}, finest.size(), [&](size_t k) {
-    const ClosestPoint& c = result.detect.centre_feet[k];
-    searched[k] = c.inside && c.distance > 0.0 && gradient_turns(k) && neighbours_fan(finest[k]) &&
-                          !near_sheet(finest[k])
-                      ? 1
-                      : 0;
+    const std::optional<Vec3> g0 = centre_gradient(finest[k]);
+    searched[k] = g0 && gradient_turns(finest[k], *g0) && neighbours_fan(finest[k]) && !near_sheet(finest[k]) ? 1 : 0;
   });
   std::vector<size_t> search;
   for (size_t k = 0; k < finest.size(); ++k) {
     if (searched[k]) search.push_back(k);
   }
-  auto pack = [](int64_t i, int64_t j, int64_t k) {
-    return static_cast<uint64_t>(i) << 42 | static_cast<uint64_t>(j) << 21 | static_cast<uint64_t>(k);
-  };
+  // The feet of the searched voxels' corners: neighbouring voxels share corners, so each
+  // lattice point is queried once.
   auto corner_key = [&](const VoxelIndex& v, int corner) {
-    return pack(v[0] + (corner & 1), v[1] + ((corner >> 1) & 1), v[2] + ((corner >> 2) & 1));
+    return detail::voxel_key(v[0] + (corner & 1), v[1] + ((corner >> 1) & 1), v[2] + ((corner >> 2) & 1));
   };
   std::vector<uint64_t> corner_keys;
   corner_keys.reserve(search.size() * 8);
@@ -259,27 +261,18 @@ MedialCurvePoints find_medial_curve_points(const DistanceQuery& query, const Med
     const ClosestPoint& centre_foot = result.detect.centre_feet[k];
     auto closest = [&](const Vec3& p) { return query.closest_point(p, centre_foot.triangle); };
     // 1. Fan test over the corners and the centre.
-    std::array<std::array<double, 3>, 3> G{};
-    int samples = 0;
+    GradientFan fan;
     for (int corner = 0; corner < 9; ++corner) {
       const Vec3 p = corner == 8 ? c
                                  : c + Vec3{(corner & 1 ? 0.5 : -0.5) * h, (corner & 2 ? 0.5 : -0.5) * h,
                                             (corner & 4 ? 0.5 : -0.5) * h};
       const ClosestPoint& cp = corner == 8 ? centre_foot : corner_foot(v, corner);
       if (!cp.inside || !(cp.distance > 0.0)) return;
-      const Vec3 g = (p - cp.point) * (1.0 / cp.distance);
-      const double gv[3] = {g.x, g.y, g.z};
-      for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) G[static_cast<size_t>(i)][static_cast<size_t>(j)] += gv[i] * gv[j];
-      }
-      ++samples;
-    }
-    for (auto& row : G) {
-      for (double& x : row) x /= samples;
+      fan.add((p - cp.point) * (1.0 / cp.distance));
     }
     std::array<double, 3> mu;
     std::array<Vec3, 3> e;
-    symmetric_eigen3(G, mu, e);  // ascending: mu[0] = mu3 (smallest), mu[1] = mu2
+    fan.eigen(mu, e);
     if (!(mu[1] >= options.min_fan_spread && mu[0] <= options.max_fan_thickness * mu[1])) return;
     found[f].fan = true;
     // 2. Circle fit of the ring's feet in the plane orthogonal to t.

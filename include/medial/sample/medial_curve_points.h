@@ -7,16 +7,18 @@
 // thin sheets of object angle pi / n (n facets around), all below min_object_angle. The
 // salient-point search rightly finds nothing there.
 //
-// Per finest voxel that the octree flagged and that has no point of a (not tiny) sheet within
-// 2 voxels
-// (centre c, edge h; a tube's axis is apart from the sheets, a sheet's rim is not):
+// Per finest voxel that the octree flagged (centre c, edge h):
+// 0. Pre-tests, on the centre feet the octree already has, before any query: some face
+//    neighbour's gradient turns by more than 25 degrees; the flagged 3x3x3 neighbours'
+//    gradients fan (mu2 below >= min_fan_spread / 2); no point of a (not tiny) sheet within 2
+//    voxels (a tube's axis is apart from the sheets, a sheet's rim is not).
 // 1. Fan test. The feet f_i of the voxel's 8 corners and centre give unit gradients
 //    g_i = (p_i - f_i) / |p_i - f_i|; G = (1/9) sum g_i g_i^T, eigenvalues mu1 >= mu2 >= mu3.
 //    A sheet has mu2 ~ 0 (g = +-N), a tube mu2 >= min_fan_spread with t, the eigenvector of
-//    mu3, along the axis (the gradients of a tube are orthogonal to it).
-// 2. Circle fit. `ring_samples` points on a circle of radius 2 h about c (it encloses the
-//    axis, which passes within sqrt(3) h / 2 of c) in the plane
-//    orthogonal to t; their feet, projected onto that plane, are fitted by a circle (Kasa's
+//    mu3, along the axis (the gradients of a tube are orthogonal to it). Corner feet are
+//    queried once per lattice point, shared between voxels.
+// 2. Circle fit. `ring_samples` points on a circle of radius 2 h about c in the plane
+//    orthogonal to t (it encloses the axis, which passes within sqrt(3) h / 2 of c); their feet, projected onto that plane, are fitted by a circle (Kasa's
 //    algebraic fit, then Gauss-Newton on the geometric residual): centre x, radius r.
 //    Accepted when the feet go round the axis (no gap between consecutive feet, as seen
 //    from x, above max_angular_gap: the centre line of a square prism has four feet
