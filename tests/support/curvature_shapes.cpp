@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "support/analytic_shapes.h"
+#include "support/split_mix64.h"
 
 namespace medial::test {
 namespace {
@@ -20,18 +21,6 @@ constexpr double kPi = 3.14159265358979323846;
 [[noreturn]] void invalid(const std::string& what) { throw std::invalid_argument(what); }
 
 bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
-
-struct SplitMix64 {
-  uint64_t state;
-  uint64_t next() {
-    uint64_t z = (state += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  }
-  double uniform01() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
-  double uniform_pm1() { return 2.0 * uniform01() - 1.0; }
-};
 
 // Unit tangent basis (t1, t2) at unit normal n with t1 x t2 = n (as in oracles.cpp).
 void tangent_basis(Vec3 n, Vec3& t1, Vec3& t2) {
