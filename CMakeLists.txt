@@ -82,6 +82,7 @@ add_library(medial SHARED
   src/mesh/shell_nesting.cpp
   src/util/exact_predicates.cpp
   src/distance/distance_query.cpp
+  src/distance/triangle_bvh.cpp
   src/distance/triangle_lanes.cpp
   src/grid/voxel_grid.cpp
   src/detect/sphere_directions.cpp

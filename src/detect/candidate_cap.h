@@ -1,5 +1,5 @@
-// Internal: the size above which a sphere's candidate list (docs/detection.md, "Candidate lists") is
-// abandoned for the BVH. A brute force over the list costs ~10 ns a triangle, a BVH query near the medial
+// Internal: when a candidate list (docs/detection.md, "Candidate lists") is built, and the
+// size above which it is abandoned for the BVH. A brute force over the list costs ~10 ns a triangle, a BVH query near the medial
 // axis several microseconds; past about 200 triangles the list stops paying for itself.
 #pragma once
 
@@ -15,4 +15,18 @@ constexpr size_t kMaxCandidates = 192;
 // stops the rare list that would not, and must stay far above a dense mesh's typical block
 // list (docs/performance.md, "History").
 constexpr size_t kMaxBlockCandidates = 16 * kMaxCandidates;
+
+// A list that serves a family of queries within `reach` of its centre holds about
+// pi (2 reach)^2 / (mean triangle area) triangles around each contact of its ball. It pays
+// where that is at most kListCapTriangles: a scan costs a few ns a triangle and grows with
+// the list, and so does building it, while an exact BVH query (triangle_bvh.h) costs about
+// a microsecond near the medial surface whatever the tessellation. Past the cap the BVH
+// answers (the same results either way; only the cost differs). Measured at resolution 256
+// (docs/performance.md, "Sixth round"): venus (54 by this count for its blocks) runs 2.5x
+// faster with lists, the ellipsoid of 82 k triangles (64) 1.2x and of 328 k (255) 1.5x faster
+// without.
+constexpr double kListCapTriangles = 128.0;
+inline bool lists_pay(double reach, double mean_triangle_area) {
+  return 3.141592653589793 * 4.0 * reach * reach <= kListCapTriangles * mean_triangle_area;
+}
 }  // namespace medial::detail

@@ -30,11 +30,6 @@ namespace {
 using detail::kMaxCandidates;
 // Voxels per progress report and per parallel batch.
 constexpr size_t kBatch = 1 << 14;
-// FamilyFeet's lists are used where they hold about this many triangles per contact or
-// fewer: a scan costs a few ns a triangle and grows with the list, a BVH query costs
-// microseconds whatever the mesh, so past about this length the BVH is the faster exact
-// answer (docs/performance.md, "History").
-constexpr double kFamilyCapTriangles = 128.0;
 }  // namespace
 
 void DetectOptions::validate() const {
@@ -338,15 +333,6 @@ void sort_by_voxel(std::vector<VoxelIndex>& voxels, Arrays&... arrays) {
   (permute(arrays), ...);
 }
 
-double mean_triangle_area(const TriangleMesh& mesh) {
-  double sum = 0.0;
-  for (const auto& t : mesh.triangles) {
-    const Vec3& a = mesh.vertices[static_cast<size_t>(t[0])];
-    sum += 0.5 * norm(cross(mesh.vertices[static_cast<size_t>(t[1])] - a, mesh.vertices[static_cast<size_t>(t[2])] - a));
-  }
-  return sum / static_cast<double>(mesh.triangles.size());
-}
-
 // Every voxel of `level`, in (i, j, k) order.
 std::vector<Task> all_voxels(int32_t level) {
   const int32_t n = 1 << level;
@@ -376,15 +362,13 @@ class LevelPass {
 
   // Past the first level `current` is a sequence of families of 8 (the fold pushes each
   // subdivided voxel's children together), and kBatch is a multiple of 8. A family's list
-  // pays where it is short: about pi (2 rho_P)^2 / (mean triangle area) triangles around
-  // each contact of the parent's ball. Past kFamilyCapTriangles the BVH answers (the same
-  // results either way; only the cost differs).
+  // pays where it is short (detail::lists_pay, reach rho_P).
   void begin_level(int32_t level, int32_t first_level, int32_t last_level, double mean_area, size_t tasks) {
     level_ = level;
     finest_ = level == grid_.finest_level;
     block_level_ = level == last_level && !finest_;
     const double rho_parent = grid_.circumradius(level - 1);
-    families_ = level > first_level && M_PI * 4.0 * rho_parent * rho_parent <= kFamilyCapTriangles * mean_area;
+    families_ = level > first_level && detail::lists_pay(rho_parent, mean_area);
     const size_t batch = std::min(tasks, kBatch);
     eval_.assign(batch, Evaluation{});
     centre_.assign(batch, ClosestPoint{});
@@ -509,7 +493,7 @@ DetectResult detect_to_level(const DistanceQuery& query, const VoxelGrid& grid, 
                              const SalienceBounds& salience, const ProgressCallback& progress, int32_t last_level) {
   options.validate();
   const std::vector<Vec3> directions = sphere_directions(options.samples_per_sphere);
-  const double mean_area = mean_triangle_area(query.mesh());
+  const double mean_area = query.mean_triangle_area();
   DetectResult result;
   result.grid = grid;
   detail::SharedLattice shared_corners;

@@ -1,18 +1,18 @@
-// DistanceQuery: Embree's float BVH culls, exact double arithmetic decides.
+// DistanceQuery: exact double arithmetic over our own BVH (triangle_bvh.h) and candidate
+// lists; Embree's float BVH serves only the ray-parity tests of inside().
 //
-// Facts this file relies on (measured in docs/decisions/distance-backend.md):
-// - rtcPointQuery calls our callback for every triangle whose float bounds meet the
-//   query sphere; computing Ericson's closest point in double on our own vertex array
-//   gives results identical to an exhaustive double brute force.
-// - The callback must return true whenever it shrinks the radius, or queries get
-//   33-350x slower.
-// - Float bounds and the float query point are off by a few ulps, so the radius is
-//   always padded by `cull_margin_`, which can only cost a few extra triangle tests.
+// Facts this file relies on (docs/distance.md; docs/decisions/distance-backend.md):
+// - Every closest point is the lexicographic (d^2, triangle) minimum over all triangles,
+//   and every emptiness verdict that of an exhaustive test: bounds prune only with
+//   `cull_margin` added, so a triangle that could tie is always tested.
+// - The lanes' squared distances are the scalar closest_point_on_triangle's, bit for bit,
+//   so the BVH, a list and a brute force give the same bytes.
 #include "medial/distance/distance_query.h"
 
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <array>
@@ -28,6 +28,7 @@
 #include <unordered_map>
 
 #include "medial/errors.h"
+#include "triangle_bvh.h"
 #include "triangle_lanes.h"
 
 namespace medial {
@@ -86,7 +87,11 @@ struct DistanceQuery::Impl {
   // Per triangle, its column of a group of lanes (corners, plane, bounding sphere): lists
   // and batches copy it from one place instead of gathering corners through the indices.
   std::vector<detail::TriangleRows> rows;
+  // The exact BVH over those columns: closest points, emptiness tests and candidate lists
+  // that no list answers (triangle_bvh.h). Embree's scene serves the parity rays.
+  detail::TriangleBvh exact_bvh;
   double cull_margin = 0.0;           // model units added to every float radius
+  double mean_area = 0.0;
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
 
@@ -126,77 +131,6 @@ struct DistanceQuery::Impl {
 
 namespace {
 
-// Round a double radius up to a float that is certainly not smaller.
-float float_radius(double r) {
-  if (!(r < static_cast<double>(FLT_MAX))) return INFINITY;
-  const float f = static_cast<float>(r);
-  return static_cast<double>(f) >= r ? f : std::nextafter(f, INFINITY);
-}
-
-struct ClosestSearch {
-  const DistanceQuery::Impl* impl;
-  Vec3 p;
-  double best_d2;
-  int32_t best_triangle;
-  // Triangles reported and not yet tested: one group of lanes (triangle_lanes.h), tested
-  // four at a time at a sixth of the cost of one-by-one tests.
-  std::array<int32_t, detail::kLanes> pending{};
-  size_t pending_count = 0;
-  std::array<double, detail::kGroupDoubles> lanes{};
-};
-
-// Lexicographic (distance, triangle index) order makes the winner independent of the
-// BVH's traversal order, and so of threads and build details.
-inline bool improves(double d2, int32_t t, double best_d2, int32_t best_t) {
-  return d2 < best_d2 || (d2 == best_d2 && t < best_t);
-}
-
-// The corners of triangles[0, n) (n > 0) into groups of lanes (the last group padded with
-// the last triangle); returns the number of groups.
-size_t gather_corners(const DistanceQuery::Impl& impl, const int32_t* triangles, size_t n, double* lanes) {
-  const size_t groups = (n + detail::kLanes - 1) / detail::kLanes;
-  for (size_t k = 0; k < groups * detail::kLanes; ++k) {
-    const auto t = static_cast<size_t>(triangles[std::min(k, n - 1)]);
-    detail::set_lane_corners(lanes + (k / detail::kLanes) * detail::kGroupDoubles, k % detail::kLanes, impl.rows[t]);
-  }
-  return groups;
-}
-
-// Squared distances from p to triangles[0, n) (n > 0), gathered into `lanes`, into d2.
-void batch_squared_distances(const DistanceQuery::Impl& impl, const Vec3& p, const int32_t* triangles, size_t n,
-                             double* lanes, double* d2) {
-  detail::lane_kernels().squared_distances(p, lanes, gather_corners(impl, triangles, n, lanes), d2);
-}
-
-// Tests the pending triangles; whether the best improved.
-bool test_pending(ClosestSearch& search) {
-  const size_t n = search.pending_count;
-  if (n == 0) return false;
-  search.pending_count = 0;
-  double d2[detail::kLanes];
-  batch_squared_distances(*search.impl, search.p, search.pending.data(), n, search.lanes.data(), d2);
-  bool improved = false;
-  for (size_t k = 0; k < n; ++k) {
-    const int32_t t = search.pending[k];
-    if (!improves(d2[k], t, search.best_d2, search.best_triangle)) continue;
-    search.best_d2 = d2[k];
-    search.best_triangle = t;
-    improved = true;
-  }
-  return improved;
-}
-
-bool closest_callback(RTCPointQueryFunctionArguments* args) {
-  auto* search = static_cast<ClosestSearch*>(args->userPtr);
-  const auto t = static_cast<int32_t>(args->primID);
-  const DistanceQuery::Impl& impl = *search->impl;
-  if (search->best_triangle >= 0 && impl.beyond(t, search->p, std::sqrt(search->best_d2))) return false;
-  search->pending[search->pending_count++] = t;
-  if (search->pending_count < detail::kLanes || !test_pending(*search)) return false;
-  args->query->radius = float_radius(std::sqrt(search->best_d2) + impl.cull_margin);
-  return true;
-}
-
 // A reported triangle as one integer, (distance bits << 32) | triangle: for distances >= 0
 // (square roots, never -0 or NaN) the bits of a double order as the double does, so the
 // integers sort as the (distance, triangle) pairs they encode, with one comparison instead
@@ -215,97 +149,21 @@ inline double key_distance(RangeKey key) {
 }
 inline int32_t key_triangle(RangeKey key) { return static_cast<int32_t>(static_cast<uint32_t>(key)); }
 
-// The range callback tests the triangles Embree reports in batches of kPending: exact
-// distances four at a time (triangle_lanes.h) cost a sixth of one-by-one tests.
-constexpr size_t kPendingGroups = 16;
-constexpr size_t kPending = kPendingGroups * detail::kLanes;
-
+// One candidates() range query: the test every reported triangle must pass
+// (detail::RangeTest: the radius, then the witness: triangle T at distance d from c may
+// hold B(q) for some |q - c| <= delta only if, with s = B(c), |c - y|^2 - |c - s|^2 <=
+// 2 u.(y - s) <= 2 delta |y - s| <= 2 delta max_vertex |v - s|, since B(q) = y needs
+// |q - y| <= |q - s|, with q = c + u), and at most how many may pass.
 struct RangeSearch {
-  // The scratch arrays stay uninitialised: zeroing their 10 KB cost each list more than
-  // its bookkeeping.
   RangeSearch(const DistanceQuery::Impl* search_impl, const Vec3& centre, size_t max)
       : impl(search_impl), c(centre), max_count(max) {}
   const DistanceQuery::Impl* impl;
   Vec3 c;
   size_t max_count;
-  std::vector<RangeKey>* out = nullptr;  // (distance, triangle) as range_key()
-  bool overflow = false;
   // The radius (squared, with the rounding margin) and, for candidates(c, c_foot, reach),
   // the witness test: s = B(c), witness_d2 = (D(c) + margin)^2, reach = delta + margin.
   detail::RangeTest test;
-  // Triangles reported and not yet tested, the lanes they are tested in, and the results.
-  std::array<int32_t, kPending> pending;
-  size_t pending_count = 0;
-  std::array<double, kPendingGroups * detail::kGroupDoubles> lanes;
-  std::array<double, kPending> d;
-  std::array<int64_t, kPending> pass;
 };
-
-// Tests the pending triangles (detail::RangeTest: the radius, then the witness: triangle T
-// at distance d from c may hold B(q) for some |q - c| <= delta only if, with s = B(c),
-// |c - y|^2 - |c - s|^2 <= 2 u.(y - s) <= 2 delta |y - s| <= 2 delta max_vertex |v - s|,
-// since B(q) = y needs |q - y| <= |q - s|, with q = c + u) and keeps those that pass; sets
-// `overflow` once more than max_count have.
-void test_pending(RangeSearch& search) {
-  const size_t n = search.pending_count;
-  search.pending_count = 0;
-  if (n == 0 || search.overflow) return;
-  const size_t groups = gather_corners(*search.impl, search.pending.data(), n, search.lanes.data());
-  detail::lane_kernels().range_test(search.c, search.test, search.lanes.data(), groups, search.d.data(),
-                                    search.pass.data());
-  for (size_t k = 0; k < n; ++k) {
-    if (!search.pass[k]) continue;
-    search.out->push_back(range_key(search.d[k], search.pending[k]));
-    if (search.out->size() > search.max_count) {
-      search.overflow = true;
-      return;
-    }
-  }
-}
-
-bool range_callback(RTCPointQueryFunctionArguments* args) {
-  auto* search = static_cast<RangeSearch*>(args->userPtr);
-  if (search->overflow) return false;
-  search->pending[search->pending_count++] = static_cast<int32_t>(args->primID);
-  if (search->pending_count < kPending) return false;
-  test_pending(*search);
-  if (!search->overflow) return false;
-  args->query->radius = 0.0f;  // ends the traversal
-  return true;
-}
-
-struct EmptinessSearch {
-  const DistanceQuery::Impl* impl;
-  Vec3 p;
-  double radius2;
-  bool found;
-};
-
-bool emptiness_callback(RTCPointQueryFunctionArguments* args) {
-  auto* search = static_cast<EmptinessSearch*>(args->userPtr);
-  if (search->found) return false;
-  const auto t = static_cast<int32_t>(args->primID);
-  const DistanceQuery::Impl& impl = *search->impl;
-  if (impl.beyond(t, search->p, std::sqrt(search->radius2))) return false;
-  const TrianglePoint tp = impl.closest_on(t, search->p);
-  if (!(squared_norm(tp.point - search->p) < search->radius2)) return false;
-  search->found = true;
-  args->query->radius = 0.0f;  // ends the traversal
-  return true;
-}
-
-// Calls `callback` for every triangle whose float bounds meet the ball (p, radius).
-void point_query(RTCScene scene, const Vec3& p, double radius, RTCPointQueryFunction callback, void* search) {
-  RTCPointQuery query{};
-  query.x = static_cast<float>(p.x);
-  query.y = static_cast<float>(p.y);
-  query.z = static_cast<float>(p.z);
-  query.time = 0.0f;
-  query.radius = float_radius(radius);
-  RTCPointQueryContext context;
-  rtcInitPointQueryContext(&context);
-  rtcPointQuery(scene, &query, &context, callback, search);
-}
 
 // Ray parity: every hit is recorded and rejected so that traversal goes on.
 struct ParityContext {
@@ -409,6 +267,7 @@ void DistanceQuery::Impl::build_face_tables() {
     const auto ti = static_cast<int32_t>(t);
     const Vec3 n = cross(m.corner(ti, 1) - m.corner(ti, 0), m.corner(ti, 2) - m.corner(ti, 0));
     const double len = norm(n);
+    m.mean_area += 0.5 * len;
     m.face_normal[t] = len > 0.0 ? n / len : Vec3{};
     // The plane bound needs a normal whose direction is accurate: the cross product of two
     // edges loses about eps x |e1| |e2| / |n| of it, so slivers (|n| < 1e-6 |e1| |e2|, a
@@ -416,52 +275,76 @@ void DistanceQuery::Impl::build_face_tables() {
     const double e1 = norm(m.corner(ti, 1) - m.corner(ti, 0)), e2 = norm(m.corner(ti, 2) - m.corner(ti, 0));
     m.plane_normal[t] = len > 1e-6 * e1 * e2 ? m.face_normal[t] : Vec3{};
   }
+  m.mean_area /= static_cast<double>(m.mesh.triangles.size());
   m.rows.resize(m.mesh.triangles.size());
   for (size_t t = 0; t < m.mesh.triangles.size(); ++t) {
     const auto ti = static_cast<int32_t>(t);
     m.rows[t] = detail::triangle_rows(m.corner(ti, 0), m.corner(ti, 1), m.corner(ti, 2), m.plane_normal[t]);
   }
+  m.exact_bvh = detail::TriangleBvh(m.rows);
 }
 
 // Neighbours across edges and vertex pseudo-normals; throws when the mesh is not closed.
 void DistanceQuery::Impl::build_adjacency() {
   Impl& m = *this;
-  // Neighbours across edges (the mesh is closed and manifold: exactly one per edge) and
-  // angle-weighted vertex pseudo-normals.
-  m.neighbor.assign(3 * m.mesh.triangles.size(), -1);
+  const size_t nt = m.mesh.triangles.size();
+  // Neighbours across edges (the mesh is closed and manifold: exactly one per edge): every
+  // directed edge (u, v) of triangle t as (min, max, 3 t + i), sorted, so that the two
+  // halves of an edge lie side by side (a sort instead of a hash map: 0.5 s serial on
+  // 328 k triangles before).
+  struct HalfEdge {
+    uint64_t key;   // (min << 32) | max
+    int64_t slot;   // 3 t + i
+    bool operator<(const HalfEdge& o) const { return key < o.key || (key == o.key && slot < o.slot); }
+  };
+  std::vector<HalfEdge> half(3 * nt);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, nt, 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t t = r.begin(); t != r.end(); ++t) {
+      const auto& tri = m.mesh.triangles[t];
+      for (int i = 0; i < 3; ++i) {
+        const auto u = static_cast<uint32_t>(tri[i]), v = static_cast<uint32_t>(tri[(i + 1) % 3]);
+        half[3 * t + static_cast<size_t>(i)] = {(static_cast<uint64_t>(std::min(u, v)) << 32) | std::max(u, v),
+                                                static_cast<int64_t>(3 * t) + i};
+      }
+    }
+  });
+  tbb::parallel_sort(half.begin(), half.end());
+  m.neighbor.assign(3 * nt, -1);
+  for (size_t k = 0; k + 1 < half.size();) {
+    // A closed, consistently oriented manifold edge has exactly two halves, in opposite
+    // directions; anything else keeps its -1s.
+    size_t e = k + 1;
+    while (e < half.size() && half[e].key == half[k].key) ++e;
+    const auto from = [&](int64_t slot) {
+      return m.mesh.triangles[static_cast<size_t>(slot / 3)][static_cast<size_t>(slot % 3)];
+    };
+    if (e - k == 2 && from(half[k].slot) != from(half[k + 1].slot)) {  // opposite directions
+      m.neighbor[static_cast<size_t>(half[k].slot)] = static_cast<int32_t>(half[k + 1].slot / 3);
+      m.neighbor[static_cast<size_t>(half[k + 1].slot)] = static_cast<int32_t>(half[k].slot / 3);
+    }
+    k = e;
+  }
+  for (size_t t = 0; t < m.neighbor.size(); ++t) {
+    if (m.neighbor[t] < 0) throw InvalidInputError("DistanceQuery: the mesh is not closed (prepare_mesh() it first)");
+  }
+  // Angle-weighted vertex pseudo-normals, summed in triangle order.
   m.vertex_normal.assign(m.mesh.vertices.size(), Vec3{});
-  {
-    std::unordered_map<uint64_t, int64_t> directed;  // (u -> v) -> 3 t + i
-    directed.reserve(3 * m.mesh.triangles.size());
-    auto key = [](int32_t u, int32_t v) { return (static_cast<uint64_t>(static_cast<uint32_t>(u)) << 32) | static_cast<uint32_t>(v); };
-    for (size_t t = 0; t < m.mesh.triangles.size(); ++t) {
-      const auto& tri = m.mesh.triangles[t];
-      for (int i = 0; i < 3; ++i) directed[key(tri[i], tri[(i + 1) % 3])] = static_cast<int64_t>(3 * t) + i;
+  for (size_t t = 0; t < nt; ++t) {
+    const auto& tri = m.mesh.triangles[t];
+    for (int i = 0; i < 3; ++i) {
+      const auto ti = static_cast<int32_t>(t);
+      const Vec3 e1 = m.corner(ti, (i + 1) % 3) - m.corner(ti, i);
+      const Vec3 e2 = m.corner(ti, (i + 2) % 3) - m.corner(ti, i);
+      const double l1 = norm(e1);
+      const double l2 = norm(e2);
+      if (!(l1 > 0.0 && l2 > 0.0)) continue;
+      const double angle = std::acos(std::clamp(dot(e1, e2) / (l1 * l2), -1.0, 1.0));
+      m.vertex_normal[static_cast<size_t>(tri[i])] += angle * m.face_normal[t];
     }
-    for (size_t t = 0; t < m.mesh.triangles.size(); ++t) {
-      const auto& tri = m.mesh.triangles[t];
-      for (int i = 0; i < 3; ++i) {
-        const auto it = directed.find(key(tri[(i + 1) % 3], tri[i]));
-        if (it != directed.end()) m.neighbor[3 * t + static_cast<size_t>(i)] = static_cast<int32_t>(it->second / 3);
-      }
-      for (int i = 0; i < 3; ++i) {
-        const auto ti = static_cast<int32_t>(t);
-        const Vec3 e1 = m.corner(ti, (i + 1) % 3) - m.corner(ti, i);
-        const Vec3 e2 = m.corner(ti, (i + 2) % 3) - m.corner(ti, i);
-        const double l1 = norm(e1);
-        const double l2 = norm(e2);
-        if (!(l1 > 0.0 && l2 > 0.0)) continue;
-        const double angle = std::acos(std::clamp(dot(e1, e2) / (l1 * l2), -1.0, 1.0));
-        m.vertex_normal[static_cast<size_t>(tri[i])] += angle * m.face_normal[t];
-      }
-    }
-    for (size_t t = 0; t < m.neighbor.size(); ++t) {
-      if (m.neighbor[t] < 0) throw InvalidInputError("DistanceQuery: the mesh is not closed (prepare_mesh() it first)");
-    }
-    for (Vec3& n : m.vertex_normal) {
-      const double len = norm(n);
-      if (len > 0.0) n = n / len;
-    }
+  }
+  for (Vec3& n : m.vertex_normal) {
+    const double len = norm(n);
+    if (len > 0.0) n = n / len;
   }
 }
 
@@ -485,7 +368,7 @@ void DistanceQuery::Impl::build_bvh() {
   m.device = rtcNewDevice("set_affinity=0");
   if (!m.device) throw NumericalError("Embree: could not create a device");
   m.scene = rtcNewScene(m.device);
-  rtcSetSceneBuildQuality(m.scene, RTC_BUILD_QUALITY_HIGH);
+  // Parity rays only (the exact BVH answers every distance query): the default quality.
   // Watertight ray traversal: a parity ray through a shared edge must not slip between
   // its two triangles.
   rtcSetSceneFlags(m.scene, RTC_SCENE_FLAG_ROBUST);
@@ -532,6 +415,7 @@ DistanceQuery& DistanceQuery::operator=(DistanceQuery&&) noexcept = default;
 const TriangleMesh& DistanceQuery::mesh() const { return impl_->mesh; }
 const BoundingBox& DistanceQuery::bbox() const { return impl_->box; }
 const std::vector<Vec3>& DistanceQuery::face_normals() const { return impl_->face_normal; }
+double DistanceQuery::mean_triangle_area() const { return impl_->mean_area; }
 
 // Query counters of one DistanceQuery (and not its counting copies). Each thread that
 // queries counts into a slot of its own: relaxed atomics written only by that thread (plain
@@ -615,17 +499,26 @@ bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
   found.clear();
   // Padded so that points a few ulps outside the ball still find their triangle.
   const double padded = radius + m.cull_margin;
-  // With spatial splits Embree may report a triangle twice: count distinct ones.
   search.test.radius2 = padded * padded;
-  const size_t max_count = search.max_count;
-  search.max_count = 2 * max_count + 8;
-  search.out = &found;
-  point_query(m.scene, c, radius + m.cull_margin, range_callback, &search);
-  test_pending(search);
-  if (search.overflow) return false;
+  // The exact BVH's leaf groups are tested whole: its last group repeats a triangle, and
+  // the duplicates go below.
+  bool overflow = false;
+  m.exact_bvh.for_each_group_within(c, search.test, [&](size_t g) {
+    if (overflow) return;
+    double d[detail::kLanes];
+    int64_t pass[detail::kLanes];
+    detail::lane_kernels().range_test(c, search.test, m.exact_bvh.group_lanes(g), 1, d, pass);
+    const int32_t* tri = m.exact_bvh.group_triangles(g);
+    for (size_t k = 0; k < detail::kLanes; ++k) {
+      if (!pass[k]) continue;
+      found.push_back(range_key(d[k], tri[k]));
+      overflow = found.size() > search.max_count + detail::kLanes;
+    }
+  });
+  if (overflow) return false;
   std::sort(found.begin(), found.end());
   found.erase(std::unique(found.begin(), found.end()), found.end());
-  if (found.size() > max_count) return false;
+  if (found.size() > search.max_count) return false;
   const size_t count = found.size();
   out.triangles.resize(count);
   out.distances.resize(count);
@@ -643,18 +536,18 @@ bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
 }  // namespace
 
 namespace {
-ClosestPoint run_closest(const DistanceQuery::Impl& impl, const Vec3& p, double initial_radius,
-                         RTCScene scene) {
-  ClosestSearch search{&impl, p, std::numeric_limits<double>::infinity(), -1};
-  point_query(scene, p, initial_radius, closest_callback, &search);
-  test_pending(search);
+ClosestPoint run_closest(const DistanceQuery::Impl& impl, const Vec3& p, double initial_radius) {
+  double best_d2 = std::numeric_limits<double>::infinity();
+  int32_t best_t = -1;
+  const double bound2 = std::isfinite(initial_radius) ? initial_radius * initial_radius : initial_radius;
+  impl.exact_bvh.closest(p, bound2, impl.cull_margin, best_d2, best_t);
   ClosestPoint cp;
-  if (search.best_triangle < 0) return cp;
+  if (best_t < 0) return cp;
   // The lanes' squared distance is the scalar function's, bit for bit.
-  const TrianglePoint best = impl.closest_on(search.best_triangle, p);
+  const TrianglePoint best = impl.closest_on(best_t, p);
   cp.point = best.point;
-  cp.distance = std::sqrt(search.best_d2);
-  cp.triangle = search.best_triangle;
+  cp.distance = std::sqrt(best_d2);
+  cp.triangle = best_t;
   impl.finish(p, best, cp);
   return cp;
 }
@@ -662,7 +555,7 @@ ClosestPoint run_closest(const DistanceQuery::Impl& impl, const Vec3& p, double 
 
 ClosestPoint DistanceQuery::closest_point(const Vec3& p) const {
   counters_->bump(Counters::kClosestBvh);
-  return run_closest(*impl_, p, std::numeric_limits<double>::infinity(), impl_->scene);
+  return run_closest(*impl_, p, std::numeric_limits<double>::infinity());
 }
 
 ClosestPoint DistanceQuery::closest_point(const Vec3& p, int32_t hint_triangle) const {
@@ -674,7 +567,7 @@ ClosestPoint DistanceQuery::closest_point(const Vec3& p, int32_t hint_triangle) 
   // The hint's distance bounds D(p) from above; the callback still sees the hint
   // triangle again, so ties keep the lowest index.
   counters_->bump(Counters::kClosestBvh);
-  return run_closest(m, p, distance(tp.point, p) + m.cull_margin, m.scene);
+  return run_closest(m, p, distance(tp.point, p) + m.cull_margin);
 }
 
 ClosestPoint DistanceQuery::closest_point(const Vec3& p, const CandidateSet& candidates) const {
@@ -747,9 +640,7 @@ bool DistanceQuery::closer_than(const Vec3& p, double radius, const CandidateSet
     const double offset = distance(p, candidates->center) + m.cull_margin;
     return detail::lane_kernels().any_closer(p, *candidates, offset, m.cull_margin, radius, radius2);
   }
-  EmptinessSearch search{&m, p, radius2, false};
-  point_query(m.scene, p, radius + m.cull_margin, emptiness_callback, &search);
-  return search.found;
+  return m.exact_bvh.any_closer(p, radius, m.cull_margin, radius2);
 }
 
 bool DistanceQuery::inside_by_parity(const Vec3& p) const { return impl_->parity_inside(p); }

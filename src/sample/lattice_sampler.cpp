@@ -159,6 +159,7 @@ class BlockSampler {
         tol_(tolerances),
         shared_(shared),
         rho_(grid.circumradius(grid.finest_level)),
+        lists_pay_(lists_pay(3.0 * rho_, query.mean_triangle_area())),
         rules_(finest_rules(options.detect, SalienceBounds{options.min_object_angle, tolerances.min_radius}, false)) {}
 
   // The block's 8 children: classified (classify_finest), and the sampled ones' rays shot
@@ -170,8 +171,8 @@ class BlockSampler {
     block_ = block;
     hint_ = block_foot.triangle;
     const Vec3 cb = grid_.center(grid_.finest_level - 1, block);
-    listed_ = query_.candidates(cb, block_foot, 3.0 * rho_, kMaxBlockCandidates, list_);
-    if (!listed_) ++counts.list_overflows;
+    listed_ = lists_pay_ && query_.candidates(cb, block_foot, 3.0 * rho_, kMaxBlockCandidates, list_);
+    if (lists_pay_ && !listed_) ++counts.list_overflows;
     // The octree's prune for the block's ball (c_B, 3 rho), whose list (docs/detection.md, "Candidate lists")
     // this is (detect_medial_blocks leaves it to us).
     if (options_.detect.prune_non_salient && listed_ && block_foot.distance + 3.0 * rho_ < tol_.min_radius &&
@@ -188,7 +189,7 @@ class BlockSampler {
     }
     lattice_.begin(grid_.origin, grid_.voxel_size, block_);
     shot_.fill(false);
-    if (listed_) {
+    if (shares()) {
       for (int index = 0; index < 27; ++index) shared_.prefetch(corner_key(lattice_.point(index)));
     }
     BlockOutcome out;
@@ -269,7 +270,7 @@ class BlockSampler {
       if (shot_[static_cast<size_t>(index)]) continue;
       shot_[static_cast<size_t>(index)] = true;
       const uint64_t key = corner_key(lattice_.point(index));
-      if (listed_ && !shared_.claim_ray(key)) continue;  // another block of the batch shot it
+      if (shares() && !shared_.claim_ray(key)) continue;  // another block of the batch shot it
       shoot(lattice_.position(index), corner_foot(index), rho_, key, counts, hits);
     }
   }
@@ -285,11 +286,15 @@ class BlockSampler {
     return lattice_key(2 * int64_t{g[0]}, 2 * int64_t{g[1]}, 2 * int64_t{g[2]});
   }
 
-  // B(p) at lattice point g, shared with the batch's other blocks. Only blocks with a
-  // list share (feet and rays): which block does the work then changes no query count (a
-  // block whose list overflowed asks the BVH for all its own).
+  // Whether the block shares its lattice points' feet and rays with the batch's other
+  // blocks: those with a list, and every block where lists do not pay (all of them then ask
+  // the BVH). Which block does the work then changes no query count; a block whose list
+  // overflowed among listed ones asks the BVH for all its own.
+  bool shares() const { return listed_ || !lists_pay_; }
+
+  // B(p) at lattice point g, shared with the batch's other blocks where shares().
   ClosestPoint shared_foot(const Vec3& p, const VoxelIndex& g) {
-    if (!listed_) return closest(p);
+    if (!shares()) return closest(p);
     return shared_.foot(corner_key(g), p, query_, [this](const Vec3& x) { return closest(x); });
   }
 
@@ -313,7 +318,8 @@ class BlockSampler {
       child_triangles_.assign(list_.triangles.begin(), list_.triangles.begin() + (end - list_.distances.begin()));
       return normals_within_cone(query_.face_normals(), child_triangles_, min_object_angle);
     }
-    if (!query_.candidates(c, dc + 2.0 * rho_, kMaxCandidates, child_list_)) return false;
+    // Without the block's list the child's own would be longer still: no prune.
+    if (!lists_pay_ || !query_.candidates(c, dc + 2.0 * rho_, kMaxCandidates, child_list_)) return false;
     return normals_within_cone(query_.face_normals(), child_list_.triangles, min_object_angle);
   }
 
@@ -346,6 +352,7 @@ class BlockSampler {
   const Tolerances& tol_;
   SharedLattice& shared_;
   const double rho_;
+  const bool lists_pay_;  // whether block lists pay (lists_pay, reach 3 rho)
   const FinestRules rules_;  // the finest-level test's, without a flux
   VoxelIndex block_{};
   CandidateSet list_;
@@ -366,7 +373,12 @@ class HoleFiller {
  public:
   HoleFiller(const DistanceQuery& query, const VoxelGrid& grid, const MedialPointsOptions& options,
              const Tolerances& tolerances)
-      : query_(query), grid_(grid), options_(options), tol_(tolerances), rho_(grid.circumradius(grid.finest_level)) {}
+      : query_(query),
+        grid_(grid),
+        options_(options),
+        tol_(tolerances),
+        rho_(grid.circumradius(grid.finest_level)),
+        lists_pay_(lists_pay(3.5 * rho_, query.mean_triangle_area())) {}
 
   // Takes the candidate list for the targets in block b (a voxel one level above the
   // finest). Every point fill() queries for a target v in b is within 3.5 rho of c_B:
@@ -376,8 +388,8 @@ class HoleFiller {
   void begin_block(const VoxelIndex& b, const ClosestPoint& foot, SampleCounts& counts) {
     const Vec3 cb = grid_.center(grid_.finest_level - 1, b);
     hint_ = foot.triangle;
-    listed_ = query_.candidates(cb, foot, 3.5 * rho_, kMaxBlockCandidates, list_);
-    if (!listed_) ++counts.list_overflows;
+    listed_ = lists_pay_ && query_.candidates(cb, foot, 3.5 * rho_, kMaxBlockCandidates, list_);
+    if (lists_pay_ && !listed_) ++counts.list_overflows;
   }
 
   // A point for voxel v (in the block of the last begin_block()) from the point
@@ -410,6 +422,7 @@ class HoleFiller {
   const MedialPointsOptions& options_;
   const Tolerances& tol_;
   const double rho_;
+  const bool lists_pay_;  // whether block lists pay (lists_pay, reach 3.5 rho)
   CandidateSet list_;
   bool listed_ = false;
   int32_t hint_ = -1;

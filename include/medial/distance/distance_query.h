@@ -84,6 +84,8 @@ class DistanceQuery {
   const BoundingBox& bbox() const;
   // Unit outward normal of every triangle (zero for a degenerate one), #F.
   const std::vector<Vec3>& face_normals() const;
+  // The mean area of the triangles (model units squared): how many a ball's cap holds.
+  double mean_triangle_area() const;
 
   // B(p) over the whole mesh.
   ClosestPoint closest_point(const Vec3& p) const;

@@ -1,0 +1,254 @@
+// TriangleBvh: build by median splits, query nearest child first.
+#include "triangle_bvh.h"
+
+#include <tbb/parallel_invoke.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+namespace medial::detail {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The parts a node of `groups` leaf groups splits into: halves of ceil(groups / 2) and the
+// rest, each halved the same way. Every part but the last of a range holds whole groups,
+// so a part's first triangle is a multiple of kLanes from its range's start.
+std::array<size_t, TriangleBvh::kWidth> split_groups(size_t groups) {
+  const size_t left = (groups + 1) / 2, right = groups - left;
+  return {(left + 1) / 2, left / 2, (right + 1) / 2, right / 2};
+}
+
+// Inner nodes of a subtree of `groups` leaf groups (0 for a leaf or nothing).
+size_t inner_nodes(size_t groups) {
+  if (groups <= 1) return 0;
+  size_t n = 1;
+  for (const size_t g : split_groups(groups)) n += inner_nodes(g);
+  return n;
+}
+
+}  // namespace
+
+struct TriangleBvhBuilder {
+  TriangleBvh& bvh;
+  const std::vector<TriangleRows>& rows;
+  std::vector<int32_t>& order;      // triangles, permuted into leaf order
+  std::vector<double> centroid;     // 3 per triangle
+
+  double corner_lo(int32_t t, int axis) const {
+    const TriangleRows& r = rows[static_cast<size_t>(t)];
+    return std::min({r[static_cast<size_t>(axis)], r[3 + static_cast<size_t>(axis)], r[6 + static_cast<size_t>(axis)]});
+  }
+  double corner_hi(int32_t t, int axis) const {
+    const TriangleRows& r = rows[static_cast<size_t>(t)];
+    return std::max({r[static_cast<size_t>(axis)], r[3 + static_cast<size_t>(axis)], r[6 + static_cast<size_t>(axis)]});
+  }
+
+  // Sorts order[begin, end) so that its first `count` triangles are those with the lowest
+  // centroids along the centroids' longest axis (ties by triangle index: a total order,
+  // so the split does not depend on the order it starts from).
+  void split(size_t begin, size_t end, size_t count) {
+    if (count == 0 || begin + count >= end) return;
+    double lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
+    for (size_t i = begin; i < end; ++i) {
+      const double* c = &centroid[3 * static_cast<size_t>(order[i])];
+      for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
+    }
+    int axis = 0;
+    for (int a = 1; a < 3; ++a) {
+      if (hi[a] - lo[a] > hi[axis] - lo[axis]) axis = a;
+    }
+    std::nth_element(order.begin() + static_cast<std::ptrdiff_t>(begin),
+                     order.begin() + static_cast<std::ptrdiff_t>(begin + count),
+                     order.begin() + static_cast<std::ptrdiff_t>(end), [&](int32_t a, int32_t b) {
+                       const double ca = centroid[3 * static_cast<size_t>(a) + static_cast<size_t>(axis)];
+                       const double cb = centroid[3 * static_cast<size_t>(b) + static_cast<size_t>(axis)];
+                       return ca < cb || (ca == cb && a < b);
+                     });
+  }
+
+  // The slab of child k, triangles order[begin, end) (see Node). Rounding in n.y moves
+  // the bounds by ulps of |y|, far inside the margin every prune adds.
+  void set_slab(TriangleBvh::Node& node, size_t k, size_t begin, size_t end) const {
+    Vec3 sum{};
+    for (size_t i = begin; i < end; ++i) {
+      const TriangleRows& r = rows[static_cast<size_t>(order[i])];
+      const Vec3 a{r[0], r[1], r[2]}, b{r[3], r[4], r[5]}, c{r[6], r[7], r[8]};
+      sum += cross(b - a, c - a);
+    }
+    const double len = norm(sum);
+    const Vec3 unit = len > 0.0 ? sum / len : Vec3{};
+    double lo = kInf, hi = -kInf;
+    for (size_t i = begin; i < end; ++i) {
+      const TriangleRows& r = rows[static_cast<size_t>(order[i])];
+      for (size_t v = 0; v < 3; ++v) {
+        const double along = unit.x * r[3 * v] + unit.y * r[3 * v + 1] + unit.z * r[3 * v + 2];
+        lo = std::min(lo, along);
+        hi = std::max(hi, along);
+      }
+    }
+    node.n[0][k] = unit.x, node.n[1][k] = unit.y, node.n[2][k] = unit.z;
+    node.slab_lo[k] = begin < end ? lo : 0.0;
+    node.slab_hi[k] = begin < end ? hi : 0.0;
+  }
+
+  // Builds the subtree of order[begin, end) (its `groups` leaf groups start at group
+  // begin / kLanes) with its inner nodes from `node` on, in depth-first order; returns
+  // its reference (a node, a leaf or kNone).
+  int32_t build(size_t begin, size_t end, size_t groups, int32_t node) {
+    if (groups == 0) return TriangleBvh::kNone;
+    if (groups == 1) return -static_cast<int32_t>(begin / kLanes) - 1;
+    const auto parts = split_groups(groups);
+    // Two levels of median splits: the halves, then each half's halves.
+    const size_t half = std::min(end, begin + (parts[0] + parts[1]) * kLanes);
+    split(begin, end, half - begin);
+    const size_t quarter1 = std::min(half, begin + parts[0] * kLanes);
+    const size_t quarter3 = std::min(end, half + parts[2] * kLanes);
+    const auto sub = [&](size_t b, size_t e, size_t count) { split(b, e, count); };
+    if (end - begin > 16384) {
+      tbb::parallel_invoke([&] { sub(begin, half, quarter1 - begin); }, [&] { sub(half, end, quarter3 - half); });
+    } else {
+      sub(begin, half, quarter1 - begin);
+      sub(half, end, quarter3 - half);
+    }
+    const size_t bounds[5] = {begin, quarter1, half, quarter3, end};
+    int32_t next = node + 1;
+    int32_t first_child[TriangleBvh::kWidth];
+    for (size_t k = 0; k < TriangleBvh::kWidth; ++k) {
+      first_child[k] = next;
+      next += static_cast<int32_t>(inner_nodes(parts[k]));
+    }
+    TriangleBvh::Node& n = bvh.nodes_[static_cast<size_t>(node)];
+    const auto child = [&](size_t k) {
+      n.child[k] = build(bounds[k], bounds[k + 1], parts[k], first_child[k]);
+      for (int a = 0; a < 3; ++a) {
+        double lo = kInf, hi = -kInf;
+        for (size_t i = bounds[k]; i < bounds[k + 1]; ++i) {
+          lo = std::min(lo, corner_lo(order[i], a));
+          hi = std::max(hi, corner_hi(order[i], a));
+        }
+        n.lo[a][k] = lo;
+        n.hi[a][k] = hi;
+      }
+      set_slab(n, k, bounds[k], bounds[k + 1]);
+    };
+    if (end - begin > 16384) {
+      tbb::parallel_invoke([&] { child(0); }, [&] { child(1); }, [&] { child(2); }, [&] { child(3); });
+    } else {
+      for (size_t k = 0; k < TriangleBvh::kWidth; ++k) child(k);
+    }
+    return node;
+  }
+};
+
+TriangleBvh::TriangleBvh(const std::vector<TriangleRows>& rows) {
+  const size_t n = rows.size();
+  if (n == 0) return;
+  std::vector<int32_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  TriangleBvhBuilder builder{*this, rows, order, std::vector<double>(3 * n)};
+  for (size_t t = 0; t < n; ++t) {
+    for (size_t a = 0; a < 3; ++a) builder.centroid[3 * t + a] = (rows[t][a] + rows[t][3 + a] + rows[t][6 + a]) / 3.0;
+  }
+  const size_t groups = (n + kLanes - 1) / kLanes;
+  nodes_.resize(inner_nodes(groups));
+  root_ = builder.build(0, n, groups, 0);
+  lanes_.resize(groups * kGroupDoubles);
+  triangle_of_lane_.resize(groups * kLanes);
+  for (size_t k = 0; k < groups * kLanes; ++k) {
+    const int32_t t = order[std::min(k, n - 1)];
+    triangle_of_lane_[k] = t;
+    set_lane(lanes_.data() + (k / kLanes) * kGroupDoubles, k % kLanes, rows[static_cast<size_t>(t)]);
+  }
+}
+
+namespace {
+
+struct Pending {
+  int32_t ref;
+  double d2;
+};
+
+inline bool improves(double d2, int32_t t, double best_d2, int32_t best_t) {
+  return d2 < best_d2 || (d2 == best_d2 && t < best_t);
+}
+
+// Pushes the children of `node` with box distance^2 <= bound2, nearest on top.
+inline void push_children(const TriangleBvh::Node& node, const Vec3& p, double bound2, Pending* stack,
+                          size_t& top) {
+  double d2[TriangleBvh::kWidth];
+  box_squared_distances(node, p, d2);
+  Pending kept[TriangleBvh::kWidth];
+  size_t n = 0;
+  for (size_t k = 0; k < TriangleBvh::kWidth; ++k) {
+    if (d2[k] <= bound2) kept[n++] = {node.child[k], d2[k]};
+  }
+  // Insertion sort, farthest first, so that the nearest is popped next.
+  for (size_t i = 1; i < n; ++i) {
+    const Pending x = kept[i];
+    size_t j = i;
+    for (; j > 0 && kept[j - 1].d2 < x.d2; --j) kept[j] = kept[j - 1];
+    kept[j] = x;
+  }
+  for (size_t i = 0; i < n; ++i) stack[top++] = kept[i];
+}
+
+}  // namespace
+
+void TriangleBvh::closest(const Vec3& p, double bound2, double margin, double& best_d2, int32_t& best_t) const {
+  if (root_ == kNone) return;
+  const LaneKernels& kernels = lane_kernels();
+  Pending stack[256];
+  size_t top = 0;
+  stack[top++] = {root_, 0.0};
+  while (top > 0) {
+    const Pending e = stack[--top];
+    if (e.d2 > bound2) continue;
+    if (e.ref >= 0) {
+      push_children(nodes_[static_cast<size_t>(e.ref)], p, bound2, stack, top);
+      continue;
+    }
+    const size_t g = static_cast<size_t>(-(e.ref + 1));
+    double d2[kLanes];
+    kernels.squared_distances(p, group_lanes(g), 1, d2);
+    const int32_t* tri = group_triangles(g);
+    bool improved = false;
+    for (size_t k = 0; k < kLanes; ++k) {
+      if (!improves(d2[k], tri[k], best_d2, best_t)) continue;
+      best_d2 = d2[k];
+      best_t = tri[k];
+      improved = true;
+    }
+    if (improved) {
+      const double bound = std::sqrt(best_d2) + margin;
+      bound2 = std::min(bound2, bound * bound);
+    }
+  }
+}
+
+bool TriangleBvh::any_closer(const Vec3& p, double radius, double margin, double radius2) const {
+  if (root_ == kNone || !(radius > 0.0)) return false;
+  const LaneKernels& kernels = lane_kernels();
+  const double bound = radius + margin, bound2 = bound * bound;
+  Pending stack[256];
+  size_t top = 0;
+  stack[top++] = {root_, 0.0};
+  while (top > 0) {
+    const Pending e = stack[--top];
+    if (e.ref >= 0) {
+      push_children(nodes_[static_cast<size_t>(e.ref)], p, bound2, stack, top);
+      continue;
+    }
+    double d2[kLanes];
+    kernels.squared_distances(p, group_lanes(static_cast<size_t>(-(e.ref + 1))), 1, d2);
+    for (size_t k = 0; k < kLanes; ++k) {
+      if (d2[k] < radius2) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace medial::detail

@@ -1,0 +1,151 @@
+// Internal: an exact-distance BVH in double precision whose leaves are groups of lanes
+// (triangle_lanes.h), for DistanceQuery's closest points, emptiness tests and candidate
+// lists away from any list (docs/distance.md, "The exact BVH").
+//
+// Why not Embree's point query: it reports triangle by triangle to a callback, in an order
+// that is not nearest first, so near the medial surface, where the query ball touches the
+// boundary at two or more places, its radius shrinks late and it reports many triangles it
+// did not need: about 7 us a query on venus and up to 30 us on finely tessellated smooth
+// solids, whose triangles crowd a ball that osculates the boundary. This tree visits
+// children nearest first, prunes on exact double boxes and tests a leaf's four triangles in
+// one lane-kernel call, over corners already laid out in lanes (no gather).
+//
+// Every answer is exact and independent of the tree's shape: the closest point is the
+// lexicographic (d^2, triangle) minimum over every triangle, the emptiness test's verdict
+// and the range query's set are those of an exhaustive scan (boxes prune only with the
+// rounding margin added, so a triangle that could tie is always tested).
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "medial/vec3.h"
+#include "triangle_lanes.h"
+
+namespace medial::detail {
+
+class TriangleBvh {
+ public:
+  // Four children per node, boxes as rows (lo x of the 4 children, lo y, ...): a node's
+  // four box distances are one pass over 24 contiguous doubles.
+  static constexpr size_t kWidth = 4;
+  struct Node {
+    double lo[3][kWidth];
+    double hi[3][kWidth];
+    // A slab per child: its triangles' points y all have n.y in [slab_lo, slab_hi] for the
+    // unit n of their summed area normals. On a smooth patch the slab is as thin as the
+    // patch's sag, far thinner than its box, so it prunes the children that lie just
+    // outside a ball osculating the boundary, which a box cannot (n = 0: no slab).
+    double n[3][kWidth];
+    double slab_lo[kWidth];
+    double slab_hi[kWidth];
+    // >= 0: an inner node; < 0: the leaf group -(child + 1); kNone: an empty slot (its
+    // box is empty, lo = +inf, hi = -inf, so it is never visited).
+    int32_t child[kWidth];
+  };
+  static constexpr int32_t kNone = INT32_MIN;
+
+  TriangleBvh() = default;
+  // Builds over triangles 0..rows.size()-1 (each one's lane column, triangle_lanes.h) with
+  // corner bounds box_lo/box_hi per triangle. Deterministic: the tree depends only on the
+  // geometry, not on the thread count.
+  explicit TriangleBvh(const std::vector<TriangleRows>& rows);
+
+  size_t groups() const { return triangle_of_lane_.size() / kLanes; }
+  const double* group_lanes(size_t g) const { return lanes_.data() + g * kGroupDoubles; }
+  const int32_t* group_triangles(size_t g) const { return triangle_of_lane_.data() + g * kLanes; }
+
+  // The lexicographic (d^2, triangle) minimum over every triangle, starting from (best_d2,
+  // best_t), provided it lies within sqrt(bound2) (a starting bound: the hint's distance
+  // plus margin, or +inf). A child whose bound exceeds min(bound2, (sqrt(best_d2) +
+  // margin)^2) is pruned, so a triangle that could tie is always tested.
+  void closest(const Vec3& p, double bound2, double margin, double& best_d2, int32_t& best_t) const;
+  // Whether some triangle is strictly closer to p than radius (radius2 = radius^2); boxes
+  // are pruned at radius + margin.
+  bool any_closer(const Vec3& p, double radius, double margin, double radius2) const;
+  // Calls f(group index) for every leaf group that may hold a triangle passing `test`
+  // (RangeTest, from c): its box meets the ball (c, sqrt(test.radius2)) and, where
+  // test.witness is set, the node passes the witness test with the box's bounds (the
+  // nearest point's distance from c, the farthest corner's from s), which every triangle
+  // in it that passes must.
+  template <class F>
+  void for_each_group_within(const Vec3& c, const RangeTest& test, F&& f) const;
+
+ private:
+  std::vector<Node> nodes_;
+  int32_t root_ = kNone;
+  // Groups of lanes in the tree's leaf order, and the triangle of each lane (the last
+  // group padded with copies of its last triangle: a copy changes no minimum, no verdict,
+  // and a list drops duplicates).
+  std::vector<double> lanes_;
+  std::vector<int32_t> triangle_of_lane_;
+
+  friend struct TriangleBvhBuilder;
+};
+
+// Lower bounds on the squared distances from p to the four children of a node: the larger
+// of the box's and the slab's (0 inside both, +inf for an empty slot).
+inline void box_squared_distances(const TriangleBvh::Node& node, const Vec3& p, double* d2) {
+  const double q[3] = {p.x, p.y, p.z};
+  double along[TriangleBvh::kWidth];
+  for (size_t k = 0; k < TriangleBvh::kWidth; ++k) d2[k] = 0.0, along[k] = 0.0;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (size_t k = 0; k < TriangleBvh::kWidth; ++k) {
+      const double below = node.lo[axis][k] - q[axis];
+      const double above = q[axis] - node.hi[axis][k];
+      const double gap = below > above ? below : above;
+      const double g = gap > 0.0 ? gap : 0.0;
+      d2[k] += g * g;
+      along[k] += node.n[axis][k] * q[axis];
+    }
+  }
+  for (size_t k = 0; k < TriangleBvh::kWidth; ++k) {
+    const double below = node.slab_lo[k] - along[k];
+    const double above = along[k] - node.slab_hi[k];
+    const double gap = below > above ? below : above;
+    const double g2 = gap > 0.0 ? gap * gap : 0.0;
+    d2[k] = d2[k] > g2 ? d2[k] : g2;
+  }
+}
+
+// Whether some triangle of child k could pass test.witness: for every triangle T there,
+// d(c, T) >= sqrt(d2) and max_{v of T} |v - s| <= the box's farthest corner from s, and
+// the witness inequality grows with the first and shrinks with the second.
+inline bool may_pass_witness(const TriangleBvh::Node& node, size_t k, const RangeTest& test, double d2) {
+  const double s[3] = {test.s.x, test.s.y, test.s.z};
+  double far2 = 0.0;
+  for (int axis = 0; axis < 3; ++axis) {
+    const double a = s[axis] - node.lo[axis][k], b = node.hi[axis][k] - s[axis];
+    const double g = a > b ? a : b;
+    far2 += g * g;
+  }
+  const double d = std::sqrt(d2) - test.margin;
+  const double near = d > 0.0 ? d : 0.0;
+  return near * near - test.witness_d2 <= 2.0 * test.reach * (std::sqrt(far2) + test.margin);
+}
+
+template <class F>
+void TriangleBvh::for_each_group_within(const Vec3& c, const RangeTest& test, F&& f) const {
+  const double radius2 = test.radius2;
+  if (root_ == kNone) return;
+  int32_t stack[256];
+  size_t top = 0;
+  stack[top++] = root_;
+  while (top > 0) {
+    const int32_t ref = stack[--top];
+    if (ref < 0) {
+      f(static_cast<size_t>(-(ref + 1)));
+      continue;
+    }
+    const Node& node = nodes_[static_cast<size_t>(ref)];
+    double d2[kWidth];
+    box_squared_distances(node, c, d2);
+    for (size_t k = kWidth; k-- > 0;) {
+      if (d2[k] <= radius2 && (!test.witness || may_pass_witness(node, k, test, d2[k]))) stack[top++] = node.child[k];
+    }
+  }
+}
+
+}  // namespace medial::detail
