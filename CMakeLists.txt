@@ -177,7 +177,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(medial_level_set PRIVATE -ffp-contract=off)
   # Square roots without errno in the kernels: the same correctly rounded result, and no
   # library call on the lanes' path.
-  set_source_files_properties(src/distance/triangle_lanes.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+  set_source_files_properties(src/distance/triangle_lanes.cpp src/distance/triangle_bvh.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 endif()
 medial_set_warnings(medial)
 

@@ -28,3 +28,9 @@ target_include_directories(medial_self_intersections_bench PRIVATE ${PROJECT_SOU
 target_compile_definitions(medial_self_intersections_bench PRIVATE MEDIAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(medial_self_intersections_bench PRIVATE medial::medial TBB::tbb)
 medial_set_warnings(medial_self_intersections_bench)
+
+# A fixed 2-thread CPU workload: benches time it beside their runs and quote ratios to it.
+find_package(Threads REQUIRED)
+add_executable(medial_calibration calibration.cpp)
+target_link_libraries(medial_calibration PRIVATE Threads::Threads)
+medial_set_warnings(medial_calibration)

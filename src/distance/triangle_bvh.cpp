@@ -7,7 +7,13 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <cstring>
 #include <numeric>
+#include <string>
+
+// Vectors of four doubles pass by value only between always-inline functions, which never
+// cross a call between the portable and the AVX2 builds.
+#pragma GCC diagnostic ignored "-Wpsabi"
 
 namespace medial::detail {
 namespace {
@@ -167,6 +173,72 @@ TriangleBvh::TriangleBvh(const std::vector<TriangleRows>& rows) {
 
 namespace {
 
+// Four children's values in one vector (GCC's vector extensions: two SSE2 registers in the
+// portable build, one AVX2 register in the other).
+typedef double Four __attribute__((vector_size(4 * sizeof(double))));
+typedef int64_t FourMask __attribute__((vector_size(4 * sizeof(double))));
+#define MEDIAL_NODE_INLINE inline __attribute__((always_inline))
+
+MEDIAL_NODE_INLINE Four load(const double* x) {
+  Four r;
+  std::memcpy(&r, x, sizeof r);
+  return r;
+}
+MEDIAL_NODE_INLINE Four all(double x) { return Four{x, x, x, x}; }
+MEDIAL_NODE_INLINE Four larger(Four a, Four b) { return a > b ? a : b; }
+MEDIAL_NODE_INLINE Four roots(Four x) {
+  Four r;
+  for (size_t k = 0; k < 4; ++k) r[k] = std::sqrt(x[k]);  // vsqrtpd (built with -fno-math-errno)
+  return r;
+}
+
+MEDIAL_NODE_INLINE Four bounds_body(const TriangleBvh::Node& n, const Vec3& p) {
+  const Four zero = all(0.0), px = all(p.x), py = all(p.y), pz = all(p.z);
+  const Four gx = larger(larger(load(n.lo[0]) - px, px - load(n.hi[0])), zero);
+  const Four gy = larger(larger(load(n.lo[1]) - py, py - load(n.hi[1])), zero);
+  const Four gz = larger(larger(load(n.lo[2]) - pz, pz - load(n.hi[2])), zero);
+  const Four box = gx * gx + gy * gy + gz * gz;
+  const Four along = load(n.n[0]) * px + load(n.n[1]) * py + load(n.n[2]) * pz;
+  const Four gap = larger(larger(load(n.slab_lo) - along, along - load(n.slab_hi)), zero);
+  return larger(box, gap * gap);
+}
+
+MEDIAL_NODE_INLINE unsigned range_mask_body(const TriangleBvh::Node& n, const Vec3& c, const RangeTest& test) {
+  const Four d2 = bounds_body(n, c);
+  FourMask pass = d2 <= all(test.radius2);
+  if (test.witness) {
+    const Four sx = all(test.s.x), sy = all(test.s.y), sz = all(test.s.z);
+    const Four fx = larger(sx - load(n.lo[0]), load(n.hi[0]) - sx);
+    const Four fy = larger(sy - load(n.lo[1]), load(n.hi[1]) - sy);
+    const Four fz = larger(sz - load(n.lo[2]), load(n.hi[2]) - sz);
+    const Four far = roots(fx * fx + fy * fy + fz * fz);
+    const Four near = larger(roots(d2) - all(test.margin), all(0.0));
+    pass &= near * near - all(test.witness_d2) <= all(2.0 * test.reach) * (far + all(test.margin));
+  }
+  unsigned mask = 0;
+  for (unsigned k = 0; k < 4; ++k) mask |= pass[k] ? 1u << k : 0u;
+  return mask;
+}
+
+void bounds_portable(const TriangleBvh::Node& n, const Vec3& p, double* d2) {
+  const Four b = bounds_body(n, p);
+  std::memcpy(d2, &b, sizeof b);
+}
+unsigned range_mask_portable(const TriangleBvh::Node& n, const Vec3& c, const RangeTest& test) {
+  return range_mask_body(n, c, test);
+}
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define MEDIAL_X86_NODES 1
+__attribute__((target("avx2"))) void bounds_avx2(const TriangleBvh::Node& n, const Vec3& p, double* d2) {
+  const Four b = bounds_body(n, p);
+  std::memcpy(d2, &b, sizeof b);
+}
+__attribute__((target("avx2"))) unsigned range_mask_avx2(const TriangleBvh::Node& n, const Vec3& c,
+                                                         const RangeTest& test) {
+  return range_mask_body(n, c, test);
+}
+#endif
+
 struct Pending {
   int32_t ref;
   double d2;
@@ -176,11 +248,11 @@ inline bool improves(double d2, int32_t t, double best_d2, int32_t best_t) {
   return d2 < best_d2 || (d2 == best_d2 && t < best_t);
 }
 
-// Pushes the children of `node` with box distance^2 <= bound2, nearest on top.
-inline void push_children(const TriangleBvh::Node& node, const Vec3& p, double bound2, Pending* stack,
-                          size_t& top) {
+// Pushes the children of `node` with bound <= bound2, nearest on top.
+inline void push_children(const NodeKernels& kernels, const TriangleBvh::Node& node, const Vec3& p,
+                          double bound2, Pending* stack, size_t& top) {
   double d2[TriangleBvh::kWidth];
-  box_squared_distances(node, p, d2);
+  kernels.bounds(node, p, d2);
   Pending kept[TriangleBvh::kWidth];
   size_t n = 0;
   for (size_t k = 0; k < TriangleBvh::kWidth; ++k) {
@@ -198,9 +270,22 @@ inline void push_children(const TriangleBvh::Node& node, const Vec3& p, double b
 
 }  // namespace
 
+const NodeKernels& node_kernels() {
+  static const NodeKernels portable{bounds_portable, range_mask_portable};
+#ifdef MEDIAL_X86_NODES
+  static const NodeKernels avx2{bounds_avx2, range_mask_avx2};
+  // The lanes' choice decides (MEDIAL_LANES=portable runs both portable).
+  static const bool use_avx2 = std::string(lane_kernels().name) != "portable";
+  return use_avx2 ? avx2 : portable;
+#else
+  return portable;
+#endif
+}
+
 void TriangleBvh::closest(const Vec3& p, double bound2, double margin, double& best_d2, int32_t& best_t) const {
   if (root_ == kNone) return;
   const LaneKernels& kernels = lane_kernels();
+  const NodeKernels& nodes = node_kernels();
   Pending stack[256];
   size_t top = 0;
   stack[top++] = {root_, 0.0};
@@ -208,7 +293,7 @@ void TriangleBvh::closest(const Vec3& p, double bound2, double margin, double& b
     const Pending e = stack[--top];
     if (e.d2 > bound2) continue;
     if (e.ref >= 0) {
-      push_children(nodes_[static_cast<size_t>(e.ref)], p, bound2, stack, top);
+      push_children(nodes, nodes_[static_cast<size_t>(e.ref)], p, bound2, stack, top);
       continue;
     }
     const size_t g = static_cast<size_t>(-(e.ref + 1));
@@ -232,6 +317,7 @@ void TriangleBvh::closest(const Vec3& p, double bound2, double margin, double& b
 bool TriangleBvh::any_closer(const Vec3& p, double radius, double margin, double radius2) const {
   if (root_ == kNone || !(radius > 0.0)) return false;
   const LaneKernels& kernels = lane_kernels();
+  const NodeKernels& nodes = node_kernels();
   const double bound = radius + margin, bound2 = bound * bound;
   Pending stack[256];
   size_t top = 0;
@@ -239,7 +325,7 @@ bool TriangleBvh::any_closer(const Vec3& p, double radius, double margin, double
   while (top > 0) {
     const Pending e = stack[--top];
     if (e.ref >= 0) {
-      push_children(nodes_[static_cast<size_t>(e.ref)], p, bound2, stack, top);
+      push_children(nodes, nodes_[static_cast<size_t>(e.ref)], p, bound2, stack, top);
       continue;
     }
     double d2[kLanes];

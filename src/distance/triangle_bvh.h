@@ -16,7 +16,6 @@
 // rounding margin added, so a triangle that could tie is always tested).
 #pragma once
 
-#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -85,51 +84,25 @@ class TriangleBvh {
   friend struct TriangleBvhBuilder;
 };
 
-// Lower bounds on the squared distances from p to the four children of a node: the larger
-// of the box's and the slab's (0 inside both, +inf for an empty slot).
-inline void box_squared_distances(const TriangleBvh::Node& node, const Vec3& p, double* d2) {
-  const double q[3] = {p.x, p.y, p.z};
-  double along[TriangleBvh::kWidth];
-  for (size_t k = 0; k < TriangleBvh::kWidth; ++k) d2[k] = 0.0, along[k] = 0.0;
-  for (int axis = 0; axis < 3; ++axis) {
-    for (size_t k = 0; k < TriangleBvh::kWidth; ++k) {
-      const double below = node.lo[axis][k] - q[axis];
-      const double above = q[axis] - node.hi[axis][k];
-      const double gap = below > above ? below : above;
-      const double g = gap > 0.0 ? gap : 0.0;
-      d2[k] += g * g;
-      along[k] += node.n[axis][k] * q[axis];
-    }
-  }
-  for (size_t k = 0; k < TriangleBvh::kWidth; ++k) {
-    const double below = node.slab_lo[k] - along[k];
-    const double above = along[k] - node.slab_hi[k];
-    const double gap = below > above ? below : above;
-    const double g2 = gap > 0.0 ? gap * gap : 0.0;
-    d2[k] = d2[k] > g2 ? d2[k] : g2;
-  }
-}
-
-// Whether some triangle of child k could pass test.witness: for every triangle T there,
-// d(c, T) >= sqrt(d2) and max_{v of T} |v - s| <= the box's farthest corner from s, and
-// the witness inequality grows with the first and shrinks with the second.
-inline bool may_pass_witness(const TriangleBvh::Node& node, size_t k, const RangeTest& test, double d2) {
-  const double s[3] = {test.s.x, test.s.y, test.s.z};
-  double far2 = 0.0;
-  for (int axis = 0; axis < 3; ++axis) {
-    const double a = s[axis] - node.lo[axis][k], b = node.hi[axis][k] - s[axis];
-    const double g = a > b ? a : b;
-    far2 += g * g;
-  }
-  const double d = std::sqrt(d2) - test.margin;
-  const double near = d > 0.0 ? d : 0.0;
-  return near * near - test.witness_d2 <= 2.0 * test.reach * (std::sqrt(far2) + test.margin);
-}
+// The per-node arithmetic, four children at once in vector registers; built portable and
+// with AVX2 (triangle_bvh.cpp), the CPU picks once, as for the lanes.
+struct NodeKernels {
+  // Lower bounds on the squared distances from p to the four children: the larger of the
+  // box's and the slab's (0 inside both, +inf for an empty slot).
+  void (*bounds)(const TriangleBvh::Node& node, const Vec3& p, double* d2);
+  // Bit k set where child k may hold a triangle passing `test` from c: its bound within
+  // test.radius2 and, where test.witness is set, the witness inequality with the child's
+  // nearest distance from c and its box's farthest corner from s (for every triangle T in
+  // it d(c, T) >= that distance and max_{v of T} |v - s| <= that corner's, and the
+  // inequality grows with the first and shrinks with the second).
+  unsigned (*range_mask)(const TriangleBvh::Node& node, const Vec3& c, const RangeTest& test);
+};
+const NodeKernels& node_kernels();
 
 template <class F>
 void TriangleBvh::for_each_group_within(const Vec3& c, const RangeTest& test, F&& f) const {
-  const double radius2 = test.radius2;
   if (root_ == kNone) return;
+  const NodeKernels& kernels = node_kernels();
   int32_t stack[256];
   size_t top = 0;
   stack[top++] = root_;
@@ -140,10 +113,9 @@ void TriangleBvh::for_each_group_within(const Vec3& c, const RangeTest& test, F&
       continue;
     }
     const Node& node = nodes_[static_cast<size_t>(ref)];
-    double d2[kWidth];
-    box_squared_distances(node, c, d2);
+    const unsigned mask = kernels.range_mask(node, c, test);
     for (size_t k = kWidth; k-- > 0;) {
-      if (d2[k] <= radius2 && (!test.witness || may_pass_witness(node, k, test, d2[k]))) stack[top++] = node.child[k];
+      if (mask & (1u << k)) stack[top++] = node.child[k];
     }
   }
 }

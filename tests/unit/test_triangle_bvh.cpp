@@ -122,7 +122,9 @@ TEST(TriangleBvh, ClosestIsTheExhaustiveLexicographicMinimumTiesIncluded) {
       bvh.closest(p, best * (1 + 1e-9) + 1e-300, 1e-9, warm, warm_t);
       ASSERT_EQ(warm_t, best_t) << cs.name << " point " << i;
     }
-    if (std::string(cs.name) == "box ties") EXPECT_GT(ties, 200u) << "the tie points must tie";
+    if (std::string(cs.name) == "box ties") {
+      EXPECT_GT(ties, 200u) << "the tie points must tie";
+    }
   }
 }
 
