@@ -143,7 +143,10 @@ PointSet make_point_set(const DistanceQuery& query, const medial::VoxelGrid& gri
 
 std::unique_ptr<BenchMesh> load(const std::string& name) {
   auto bm = std::make_unique<BenchMesh>();
-  medial::PreparedMesh prepared = medial::prepare_mesh(medial::read_mesh(mesh_path(name)).mesh);
+  // venus has 44 self-intersecting pairs (docs/validation.md): accepted, as table1.py does.
+  medial::PrepareOptions options;
+  options.allow_self_intersections = true;
+  medial::PreparedMesh prepared = medial::prepare_mesh(medial::read_mesh(mesh_path(name)).mesh, options);
   bm->query = std::make_unique<DistanceQuery>(prepared.mesh);
   const DistanceQuery& query = *bm->query;
   const medial::TriangleMesh& mesh = query.mesh();
