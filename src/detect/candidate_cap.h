@@ -1,6 +1,7 @@
 // Internal: when a candidate list (docs/detection.md, "Candidate lists") is built, and the
-// size above which it is abandoned for the BVH. A brute force over the list costs ~10 ns a triangle, a BVH query near the medial
-// axis several microseconds; past about 200 triangles the list stops paying for itself.
+// size above which it is abandoned for the BVH. For a single voxel's ball: a brute force
+// over the list costs ~10 ns a triangle, a BVH query near the medial axis about a
+// microsecond or more; past about 200 triangles the list stops paying for itself.
 #pragma once
 
 #include <cstddef>
@@ -10,10 +11,11 @@ constexpr size_t kMaxCandidates = 192;
 // The lists that serve a whole family of voxels (a block's 8 finest voxels and their 27
 // corners, an octree voxel's 8 children): a ball of up to 3 rho, thicker than the sphere
 // sampler's per-voxel lists, so a larger cap before the BVH takes over. A scan of a list
-// streams through it (a few ns an entry) where a BVH query near the medial surface of a
-// dense mesh costs about 7 us, so a list of thousands still beats the BVH: the cap only
-// stops the rare list that would not, and must stay far above a dense mesh's typical block
-// list (docs/performance.md, "History").
+// streams through it (a few ns an entry) where a BVH query at a dense mesh's medial surface
+// costs about 3 us (venus's medial points), so a list of thousands still beats the BVH: the
+// cap only stops the rare list that would not, and must stay far above a dense mesh's
+// typical block list (docs/performance.md, "History"). Whether a list is built at all is
+// lists_pay()'s decision, below.
 constexpr size_t kMaxBlockCandidates = 16 * kMaxCandidates;
 
 // A list that serves a family of queries within `reach` of its centre holds about

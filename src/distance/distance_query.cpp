@@ -13,6 +13,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <array>
@@ -22,7 +23,7 @@
 #include <cstring>
 #include <deque>
 #include <limits>
-#include <mutex>
+#include <mutex>  // also std::call_once
 #include <string>
 #include <thread>
 #include <unordered_map>
@@ -92,8 +93,12 @@ struct DistanceQuery::Impl {
   detail::TriangleBvh exact_bvh;
   double cull_margin = 0.0;           // model units added to every float radius
   double mean_area = 0.0;
-  RTCDevice device = nullptr;
-  RTCScene scene = nullptr;
+  // Embree's scene for the parity rays, built by the first one: most runs never ask (the
+  // face normal or the pseudo-normal decides), and on a mesh of a million triangles the
+  // build costs about as much as the exact BVH's.
+  mutable std::once_flag parity_once;
+  mutable RTCDevice device = nullptr;
+  mutable RTCScene scene = nullptr;
 
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
@@ -127,6 +132,14 @@ struct DistanceQuery::Impl {
   void set_cull_margin();
   void build_bvh();
   bool parity_inside(const Vec3& p) const;
+  // The parity scene, built on first use. The build runs isolated: a TBB worker waiting
+  // for its tasks must not pick up an outer task that asks for the scene again (a second
+  // call_once on one thread would deadlock).
+  RTCScene parity_scene() const {
+    std::call_once(parity_once, [this] { tbb::this_task_arena::isolate([this] { build_parity_scene(); }); });
+    return scene;
+  }
+  void build_parity_scene() const;
 };
 
 namespace {
@@ -244,7 +257,7 @@ bool DistanceQuery::Impl::parity_inside(const Vec3& p) const {
     rh.ray.mask = 0xFFFFFFFFu;
     rh.ray.flags = 0;
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(scene, &ctx.context, &rh);
+    rtcIntersect1(parity_scene(), &ctx.context, &rh);
     // A ray through a shared edge or vertex reports each incident triangle: count hits
     // at (almost) the same distance once.
     std::sort(hits.begin(), hits.end());
@@ -277,11 +290,12 @@ void DistanceQuery::Impl::build_face_tables() {
   }
   m.mean_area /= static_cast<double>(m.mesh.triangles.size());
   m.rows.resize(m.mesh.triangles.size());
-  for (size_t t = 0; t < m.mesh.triangles.size(); ++t) {
-    const auto ti = static_cast<int32_t>(t);
-    m.rows[t] = detail::triangle_rows(m.corner(ti, 0), m.corner(ti, 1), m.corner(ti, 2), m.plane_normal[t]);
-  }
-  m.exact_bvh = detail::TriangleBvh(m.rows);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, m.mesh.triangles.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t t = r.begin(); t != r.end(); ++t) {
+      const auto ti = static_cast<int32_t>(t);
+      m.rows[t] = detail::triangle_rows(m.corner(ti, 0), m.corner(ti, 1), m.corner(ti, 2), m.plane_normal[t]);
+    }
+  });
 }
 
 // Neighbours across edges and vertex pseudo-normals; throws when the mesh is not closed.
@@ -359,9 +373,11 @@ void DistanceQuery::Impl::set_cull_margin() {
   m.cull_margin = 1e-6 * (max_abs + m.box.diagonal());
 }
 
-// The Embree device and scene over float copies of the vertices (culling only).
-void DistanceQuery::Impl::build_bvh() {
-  Impl& m = *this;
+void DistanceQuery::Impl::build_bvh() { exact_bvh = detail::TriangleBvh(rows); }
+
+// The Embree device and scene over float copies of the vertices, for the parity rays.
+void DistanceQuery::Impl::build_parity_scene() const {
+  const Impl& m = *this;
   // No "threads=N": with TBB tasking Embree turns it into a process-wide
   // tbb::global_control for the device's lifetime, and "threads=1" made every parallel
   // loop of the pipeline run on one thread.

@@ -146,8 +146,10 @@ SelfIntersections find_self_intersections(const TriangleMesh& mesh, const SelfIn
     prims.push_back(static_cast<int32_t>(t));
   }
   out.untested_triangles = static_cast<int64_t>(nf - prims.size());
-  const std::vector<int32_t> tested = prims;  // ascending; the BVH permutes its own copy
   const Bvh bvh(std::move(boxes), std::move(prims));
+  // Queries in the tree's leaf order: consecutive triangles are neighbours, so consecutive
+  // queries walk the same nodes while they are in cache (the pairs are sorted at the end).
+  const std::vector<int32_t>& tested = bvh.prims();
 
   using Pair = std::array<int32_t, 2>;
   struct Local {

@@ -63,9 +63,10 @@ struct QueryCounts {
 // Closest points, distances and inside/outside for a closed, outward-oriented mesh
 // (one that prepare_mesh() accepted), in double precision.
 //
-// Built once per mesh (an Embree BVH over float bounds that only culls; every distance
-// is computed exactly in double on the mesh's own vertices, so results equal a brute
-// force over all triangles). All query methods are const and thread-safe.
+// Built once per mesh (an exact double-precision BVH whose bounds only prune with a
+// rounding margin, docs/distance.md "The exact BVH"; every distance is computed exactly in
+// double on the mesh's own vertices, so results equal a brute force over all triangles;
+// Embree's float BVH serves the parity rays). All query methods are const and thread-safe.
 //
 // Inside/outside: from the closest triangle's normal when B(p) is interior to it (exact
 // for a closed manifold mesh); at edges and vertices from the angle-weighted pseudo-normal
@@ -142,7 +143,7 @@ class DistanceQuery {
   // of a Python program, a batch) each report their own queries.
   DistanceQuery counting_copy() const;
 
-  struct Impl;      // opaque: holds the Embree scene
+  struct Impl;      // opaque: holds the BVHs
   struct Counters;  // opaque: the per-thread slots behind counts()
 
  private:
