@@ -18,7 +18,6 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <deque>
@@ -82,16 +81,14 @@ struct DistanceQuery::Impl {
   TriangleMesh mesh;
   BoundingBox box;
   std::vector<Vec3> face_normal;      // unit outward normal per triangle
-  std::vector<Vec3> plane_normal;     // face_normal where accurate enough for beyond(), else 0
+  std::vector<Vec3> plane_normal;     // face_normal where accurate enough for the plane bound, else 0
   std::vector<int32_t> neighbor;      // 3 per triangle: the triangle across edge (i, i+1)
   std::vector<Vec3> vertex_normal;    // angle-weighted pseudo-normal per vertex (unit)
-  // Per triangle, its column of a group of lanes (corners, plane, bounding sphere): lists
-  // and batches copy it from one place instead of gathering corners through the indices.
-  std::vector<detail::TriangleRows> rows;
-  // The exact BVH over those columns: closest points, emptiness tests and candidate lists
-  // that no list answers (triangle_bvh.h). Embree's scene serves the parity rays.
+  // The exact BVH: closest points, emptiness tests and candidate lists that no list
+  // answers (triangle_bvh.h). Its leaves hold every triangle's column of lanes (corners,
+  // plane, bounding sphere), which the lists copy. Embree's scene serves the parity rays.
   detail::TriangleBvh exact_bvh;
-  double cull_margin = 0.0;           // model units added to every float radius
+  double cull_margin = 0.0;           // model units added to every bound that prunes
   double mean_area = 0.0;
   // Embree's scene for the parity rays, built by the first one: most runs never ask (the
   // face normal or the pseudo-normal decides), and on a mesh of a million triangles the
@@ -107,14 +104,6 @@ struct DistanceQuery::Impl {
 
   const Vec3& corner(int32_t t, int i) const {
     return mesh.vertices[static_cast<size_t>(mesh.triangles[static_cast<size_t>(t)][i])];
-  }
-
-  // Whether triangle t certainly cannot come closer to p than `bound`: its plane is farther
-  // (the plane distance is a lower bound of the distance; cull_margin pads it for rounding,
-  // so a triangle that could tie is never skipped). A degenerate triangle (zero normal)
-  // never is, nor a sliver whose computed normal is not accurate enough.
-  bool beyond(int32_t t, const Vec3& p, double bound) const {
-    return std::abs(dot(plane_normal[static_cast<size_t>(t)], p - corner(t, 0))) > bound + cull_margin;
   }
 
   // Exact closest point of triangle t to p.
@@ -271,7 +260,7 @@ bool DistanceQuery::Impl::parity_inside(const Vec3& p) const {
   return votes >= 2;
 }
 
-// Face normals, the plane normals of the plane bound and the lanes' rows, per triangle.
+// Face normals, the plane normals of the plane bound and the mean area.
 void DistanceQuery::Impl::build_face_tables() {
   Impl& m = *this;
   m.face_normal.resize(m.mesh.triangles.size());
@@ -289,13 +278,6 @@ void DistanceQuery::Impl::build_face_tables() {
     m.plane_normal[t] = len > 1e-6 * e1 * e2 ? m.face_normal[t] : Vec3{};
   }
   m.mean_area /= static_cast<double>(m.mesh.triangles.size());
-  m.rows.resize(m.mesh.triangles.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, m.mesh.triangles.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t t = r.begin(); t != r.end(); ++t) {
-      const auto ti = static_cast<int32_t>(t);
-      m.rows[t] = detail::triangle_rows(m.corner(ti, 0), m.corner(ti, 1), m.corner(ti, 2), m.plane_normal[t]);
-    }
-  });
 }
 
 // Neighbours across edges and vertex pseudo-normals; throws when the mesh is not closed.
@@ -368,12 +350,14 @@ void DistanceQuery::Impl::set_cull_margin() {
   for (int axis = 0; axis < 3; ++axis) {
     max_abs = std::max({max_abs, std::abs(m.box.min[axis]), std::abs(m.box.max[axis])});
   }
-  // Float rounding moves a vertex, the bounds and the query point by at most
-  // 2^-24 * max_abs each; 1e-6 * (max_abs + diag) covers all of them with room.
+  // The bounds that prune (boxes, slabs, planes, bounding spheres, list distances) are
+  // computed in double, off by a few ulps of max_abs; 1e-6 * (max_abs + diag) covers them
+  // with room (it was sized for Embree's float bounds, 2^-24 * max_abs, and kept: a larger
+  // margin only costs a few extra exact tests, never a result).
   m.cull_margin = 1e-6 * (max_abs + m.box.diagonal());
 }
 
-void DistanceQuery::Impl::build_bvh() { exact_bvh = detail::TriangleBvh(rows); }
+void DistanceQuery::Impl::build_bvh() { exact_bvh = detail::TriangleBvh(mesh, plane_normal); }
 
 // The Embree device and scene over float copies of the vertices, for the parity rays.
 void DistanceQuery::Impl::build_parity_scene() const {
@@ -542,8 +526,8 @@ bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
   for (size_t k = 0; k < count; ++k) {
     out.distances[k] = key_distance(found[k]);
     out.triangles[k] = key_triangle(found[k]);
-    detail::set_lane(out.lanes.data() + (k / detail::kLanes) * detail::kGroupDoubles, k % detail::kLanes,
-                     m.rows[static_cast<size_t>(out.triangles[k])]);
+    m.exact_bvh.copy_lane(out.triangles[k], out.lanes.data() + (k / detail::kLanes) * detail::kGroupDoubles,
+                          k % detail::kLanes);
   }
   detail::pad_lanes(out.lanes, count);
   return true;

@@ -1,13 +1,15 @@
 // TriangleBvh: build by median splits, query nearest child first.
 #include "triangle_bvh.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <limits>
 #include <cstring>
+#include <limits>
 #include <numeric>
 #include <string>
 
@@ -40,17 +42,18 @@ size_t inner_nodes(size_t groups) {
 
 struct TriangleBvhBuilder {
   TriangleBvh& bvh;
-  const std::vector<TriangleRows>& rows;
+  const TriangleMesh& mesh;
   std::vector<int32_t>& order;      // triangles, permuted into leaf order
   std::vector<double> centroid;     // 3 per triangle
 
+  const Vec3& corner(int32_t t, size_t v) const {
+    return mesh.vertices[static_cast<size_t>(mesh.triangles[static_cast<size_t>(t)][v])];
+  }
   double corner_lo(int32_t t, int axis) const {
-    const TriangleRows& r = rows[static_cast<size_t>(t)];
-    return std::min({r[static_cast<size_t>(axis)], r[3 + static_cast<size_t>(axis)], r[6 + static_cast<size_t>(axis)]});
+    return std::min({corner(t, 0)[axis], corner(t, 1)[axis], corner(t, 2)[axis]});
   }
   double corner_hi(int32_t t, int axis) const {
-    const TriangleRows& r = rows[static_cast<size_t>(t)];
-    return std::max({r[static_cast<size_t>(axis)], r[3 + static_cast<size_t>(axis)], r[6 + static_cast<size_t>(axis)]});
+    return std::max({corner(t, 0)[axis], corner(t, 1)[axis], corner(t, 2)[axis]});
   }
 
   // Sorts order[begin, end) so that its first `count` triangles are those with the lowest
@@ -81,17 +84,16 @@ struct TriangleBvhBuilder {
   void set_slab(TriangleBvh::Node& node, size_t k, size_t begin, size_t end) const {
     Vec3 sum{};
     for (size_t i = begin; i < end; ++i) {
-      const TriangleRows& r = rows[static_cast<size_t>(order[i])];
-      const Vec3 a{r[0], r[1], r[2]}, b{r[3], r[4], r[5]}, c{r[6], r[7], r[8]};
+      const Vec3 &a = corner(order[i], 0), &b = corner(order[i], 1), &c = corner(order[i], 2);
       sum += cross(b - a, c - a);
     }
     const double len = norm(sum);
     const Vec3 unit = len > 0.0 ? sum / len : Vec3{};
     double lo = kInf, hi = -kInf;
     for (size_t i = begin; i < end; ++i) {
-      const TriangleRows& r = rows[static_cast<size_t>(order[i])];
       for (size_t v = 0; v < 3; ++v) {
-        const double along = unit.x * r[3 * v] + unit.y * r[3 * v + 1] + unit.z * r[3 * v + 2];
+        const Vec3& y = corner(order[i], v);
+        const double along = unit.x * y.x + unit.y * y.y + unit.z * y.z;
         lo = std::min(lo, along);
         hi = std::max(hi, along);
       }
@@ -150,25 +152,33 @@ struct TriangleBvhBuilder {
   }
 };
 
-TriangleBvh::TriangleBvh(const std::vector<TriangleRows>& rows) {
-  const size_t n = rows.size();
+TriangleBvh::TriangleBvh(const TriangleMesh& mesh, const std::vector<Vec3>& plane_normal) {
+  const size_t n = mesh.triangles.size();
   if (n == 0) return;
   std::vector<int32_t> order(n);
   std::iota(order.begin(), order.end(), 0);
-  TriangleBvhBuilder builder{*this, rows, order, std::vector<double>(3 * n)};
+  TriangleBvhBuilder builder{*this, mesh, order, std::vector<double>(3 * n)};
   for (size_t t = 0; t < n; ++t) {
-    for (size_t a = 0; a < 3; ++a) builder.centroid[3 * t + a] = (rows[t][a] + rows[t][3 + a] + rows[t][6 + a]) / 3.0;
+    const auto ti = static_cast<int32_t>(t);
+    const Vec3 c = (builder.corner(ti, 0) + builder.corner(ti, 1) + builder.corner(ti, 2)) / 3.0;
+    builder.centroid[3 * t] = c.x, builder.centroid[3 * t + 1] = c.y, builder.centroid[3 * t + 2] = c.z;
   }
   const size_t groups = (n + kLanes - 1) / kLanes;
   nodes_.resize(inner_nodes(groups));
   root_ = builder.build(0, n, groups, 0);
   lanes_.resize(groups * kGroupDoubles);
   triangle_of_lane_.resize(groups * kLanes);
-  for (size_t k = 0; k < groups * kLanes; ++k) {
-    const int32_t t = order[std::min(k, n - 1)];
-    triangle_of_lane_[k] = t;
-    set_lane(lanes_.data() + (k / kLanes) * kGroupDoubles, k % kLanes, rows[static_cast<size_t>(t)]);
-  }
+  lane_of_triangle_.resize(n);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, groups * kLanes, 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t k = r.begin(); k != r.end(); ++k) {
+      const int32_t t = order[std::min(k, n - 1)];
+      triangle_of_lane_[k] = t;
+      if (k < n) lane_of_triangle_[static_cast<size_t>(t)] = static_cast<int32_t>(k);
+      set_lane(lanes_.data() + (k / kLanes) * kGroupDoubles, k % kLanes,
+               triangle_rows(builder.corner(t, 0), builder.corner(t, 1), builder.corner(t, 2),
+                             plane_normal[static_cast<size_t>(t)]));
+    }
+  });
 }
 
 namespace {

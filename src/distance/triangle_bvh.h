@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "medial/mesh/triangle_mesh.h"
 #include "medial/vec3.h"
 #include "triangle_lanes.h"
 
@@ -47,14 +48,21 @@ class TriangleBvh {
   static constexpr int32_t kNone = INT32_MIN;
 
   TriangleBvh() = default;
-  // Builds over triangles 0..rows.size()-1 (each one's lane column, triangle_lanes.h) with
-  // corner bounds box_lo/box_hi per triangle. Deterministic: the tree depends only on the
-  // geometry, not on the thread count.
-  explicit TriangleBvh(const std::vector<TriangleRows>& rows);
+  // Builds over the mesh's triangles, plane_normal[t] being triangle t's normal for the
+  // lanes' plane bound (zero where it is not accurate enough; triangle_rows()). The lanes
+  // are written once, here, in leaf order: the only copy of them (lists copy from it).
+  // Deterministic: the tree depends only on the geometry, not on the thread count.
+  TriangleBvh(const TriangleMesh& mesh, const std::vector<Vec3>& plane_normal);
 
   size_t groups() const { return triangle_of_lane_.size() / kLanes; }
   const double* group_lanes(size_t g) const { return lanes_.data() + g * kGroupDoubles; }
   const int32_t* group_triangles(size_t g) const { return triangle_of_lane_.data() + g * kLanes; }
+  // Copies triangle t's column of lanes (every row) into lane `lane` of `group`.
+  void copy_lane(int32_t t, double* group, size_t lane) const {
+    const size_t k = static_cast<size_t>(lane_of_triangle_[static_cast<size_t>(t)]);
+    const double* from = lanes_.data() + (k / kLanes) * kGroupDoubles + k % kLanes;
+    for (size_t row = 0; row < kGroupRows; ++row) group[row * kLanes + lane] = from[row * kLanes];
+  }
 
   // The lexicographic (d^2, triangle) minimum over every triangle, starting from (best_d2,
   // best_t), provided it lies within sqrt(bound2) (a starting bound: the hint's distance
@@ -80,6 +88,7 @@ class TriangleBvh {
   // and a list drops duplicates).
   std::vector<double> lanes_;
   std::vector<int32_t> triangle_of_lane_;
+  std::vector<int32_t> lane_of_triangle_;  // each triangle's first lane
 
   friend struct TriangleBvhBuilder;
 };

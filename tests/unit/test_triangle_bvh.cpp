@@ -36,6 +36,16 @@ std::vector<detail::TriangleRows> rows_of(const TriangleMesh& mesh) {
   return rows;
 }
 
+std::vector<Vec3> plane_normals(const TriangleMesh& mesh) {
+  std::vector<Vec3> out;
+  for (const auto& t : mesh.triangles) {
+    const Vec3& a = mesh.vertices[static_cast<size_t>(t[0])];
+    const Vec3 n = cross(mesh.vertices[static_cast<size_t>(t[1])] - a, mesh.vertices[static_cast<size_t>(t[2])] - a);
+    out.push_back(norm(n) > 0.0 ? n / norm(n) : Vec3{});
+  }
+  return out;
+}
+
 double squared_distance(const TriangleMesh& mesh, size_t t, const Vec3& p) {
   const auto& tri = mesh.triangles[t];
   const TrianglePoint tp =
@@ -98,7 +108,7 @@ std::vector<Case> cases() {
 
 TEST(TriangleBvh, ClosestIsTheExhaustiveLexicographicMinimumTiesIncluded) {
   for (const Case& cs : cases()) {
-    const TriangleBvh bvh(rows_of(cs.mesh));
+    const TriangleBvh bvh(cs.mesh, plane_normals(cs.mesh));
     size_t ties = 0;
     for (size_t i = 0; i < cs.points.size(); ++i) {
       const Vec3& p = cs.points[i];
@@ -130,7 +140,7 @@ TEST(TriangleBvh, ClosestIsTheExhaustiveLexicographicMinimumTiesIncluded) {
 
 TEST(TriangleBvh, EmptinessVerdictIsTheExhaustiveOne) {
   for (const Case& cs : cases()) {
-    const TriangleBvh bvh(rows_of(cs.mesh));
+    const TriangleBvh bvh(cs.mesh, plane_normals(cs.mesh));
     size_t yes = 0, no = 0;
     for (size_t i = 0; i < cs.points.size(); ++i) {
       const Vec3& p = cs.points[i];
@@ -154,7 +164,7 @@ TEST(TriangleBvh, EmptinessVerdictIsTheExhaustiveOne) {
 
 TEST(TriangleBvh, RangeQueryVisitsEveryTriangleThatPassesTheWitnessTest) {
   for (const Case& cs : cases()) {
-    const TriangleBvh bvh(rows_of(cs.mesh));
+    const TriangleBvh bvh(cs.mesh, plane_normals(cs.mesh));
     const DistanceQuery query(cs.mesh);
     for (size_t i = 0; i < cs.points.size(); i += 3) {
       const Vec3& c = cs.points[i];
@@ -197,18 +207,34 @@ TEST(TriangleBvh, RangeQueryVisitsEveryTriangleThatPassesTheWitnessTest) {
 
 TEST(TriangleBvh, TheTreeDoesNotDependOnTheThreadCount) {
   // Above the builder's parallel threshold (16,384 triangles): the same leaf order either way.
-  const auto rows = rows_of(make_ellipsoid(0.5, 0.35, 0.25, 6));
+  const TriangleMesh mesh = make_ellipsoid(0.5, 0.35, 0.25, 6);
+  const std::vector<Vec3> normals = plane_normals(mesh);
   std::vector<int32_t> one, two;
   tbb::task_arena(1).execute([&] {
-    const TriangleBvh bvh(rows);
+    const TriangleBvh bvh(mesh, normals);
     one.assign(bvh.group_triangles(0), bvh.group_triangles(0) + bvh.groups() * detail::kLanes);
   });
   tbb::task_arena(2).execute([&] {
-    const TriangleBvh bvh(rows);
+    const TriangleBvh bvh(mesh, normals);
     two.assign(bvh.group_triangles(0), bvh.group_triangles(0) + bvh.groups() * detail::kLanes);
   });
   EXPECT_EQ(one, two);
-  EXPECT_EQ(one.size(), (rows.size() + 3) / 4 * 4);
+  EXPECT_EQ(one.size(), (mesh.triangles.size() + 3) / 4 * 4);
+}
+
+TEST(TriangleBvh, EveryTrianglesLaneColumnIsItsOwn) {
+  // copy_lane() gives back triangle_rows() of the triangle, bit for bit, for every triangle.
+  const TriangleMesh mesh = make_box({1.0, 0.7, 0.4}, 3);
+  const std::vector<Vec3> normals = plane_normals(mesh);
+  const auto rows = rows_of(mesh);
+  const TriangleBvh bvh(mesh, normals);
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    double group[detail::kGroupDoubles] = {};
+    bvh.copy_lane(static_cast<int32_t>(t), group, 2);
+    for (size_t row = 0; row < detail::kGroupRows; ++row) {
+      ASSERT_EQ(group[row * detail::kLanes + 2], rows[t][row]) << "triangle " << t << " row " << row;
+    }
+  }
 }
 
 }  // namespace
