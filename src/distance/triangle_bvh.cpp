@@ -49,12 +49,7 @@ struct TriangleBvhBuilder {
   const Vec3& corner(int32_t t, size_t v) const {
     return mesh.vertices[static_cast<size_t>(mesh.triangles[static_cast<size_t>(t)][v])];
   }
-  double corner_lo(int32_t t, int axis) const {
-    return std::min({corner(t, 0)[axis], corner(t, 1)[axis], corner(t, 2)[axis]});
-  }
-  double corner_hi(int32_t t, int axis) const {
-    return std::max({corner(t, 0)[axis], corner(t, 1)[axis], corner(t, 2)[axis]});
-  }
+
 
   // Sorts order[begin, end) so that its first `count` triangles are those with the lowest
   // centroids along the centroids' longest axis (ties by triangle index: a total order,
@@ -79,23 +74,60 @@ struct TriangleBvhBuilder {
                      });
   }
 
-  // The slab of child k, triangles order[begin, end) (see Node). Rounding in n.y moves
-  // the bounds by ulps of |y|, far inside the margin every prune adds.
-  void set_slab(TriangleBvh::Node& node, size_t k, size_t begin, size_t end) const {
-    Vec3 sum{};
+  // A subtree's box and its summed area normal (cross products, twice the areas), built
+  // bottom-up so that no level rescans its triangles for them.
+  struct Summary {
+    Vec3 lo{kInf, kInf, kInf};
+    Vec3 hi{-kInf, -kInf, -kInf};
+    Vec3 area{};
+    void add(const Summary& o) {
+      lo = {std::min(lo.x, o.lo.x), std::min(lo.y, o.lo.y), std::min(lo.z, o.lo.z)};
+      hi = {std::max(hi.x, o.hi.x), std::max(hi.y, o.hi.y), std::max(hi.z, o.hi.z)};
+      area += o.area;
+    }
+  };
+
+  Summary leaf_summary(size_t begin, size_t end) const {
+    Summary s;
     for (size_t i = begin; i < end; ++i) {
       const Vec3 &a = corner(order[i], 0), &b = corner(order[i], 1), &c = corner(order[i], 2);
-      sum += cross(b - a, c - a);
+      for (const Vec3* v : {&a, &b, &c}) s.add(Summary{*v, *v, {}});
+      s.area += cross(b - a, c - a);
     }
-    const double len = norm(sum);
-    const Vec3 unit = len > 0.0 ? sum / len : Vec3{};
+    return s;
+  }
+
+  // Children of at most this many triangles get their slab from their corners; larger ones
+  // from their own children's boxes (a looser range, still a bound), so that only the
+  // bottom levels scan triangles.
+  static constexpr size_t kSlabScan = 1024;
+
+  // The slab of child k with summed area normal `area` (see Node): the range along its
+  // unit normal of the corners of triangles order[begin, end), or of the boxes of its own
+  // children. Rounding in n.y moves the bounds by ulps of |y|, far inside the margin every
+  // prune adds.
+  void set_slab(TriangleBvh::Node& node, size_t k, const Vec3& area, size_t begin, size_t end) const {
+    const double len = norm(area);
+    const Vec3 unit = len > 0.0 ? area / len : Vec3{};
     double lo = kInf, hi = -kInf;
-    for (size_t i = begin; i < end; ++i) {
-      for (size_t v = 0; v < 3; ++v) {
-        const Vec3& y = corner(order[i], v);
-        const double along = unit.x * y.x + unit.y * y.y + unit.z * y.z;
-        lo = std::min(lo, along);
-        hi = std::max(hi, along);
+    const auto extend = [&](const Vec3& y) {
+      const double along = unit.x * y.x + unit.y * y.y + unit.z * y.z;
+      lo = std::min(lo, along);
+      hi = std::max(hi, along);
+    };
+    const int32_t ref = node.child[k];
+    if (end - begin > kSlabScan && ref >= 0) {
+      const TriangleBvh::Node& c = bvh.nodes_[static_cast<size_t>(ref)];
+      for (size_t j = 0; j < TriangleBvh::kWidth; ++j) {
+        if (!(c.lo[0][j] <= c.hi[0][j])) continue;  // an empty slot
+        for (int m = 0; m < 8; ++m) {
+          extend({(m & 1) ? c.hi[0][j] : c.lo[0][j], (m & 2) ? c.hi[1][j] : c.lo[1][j],
+                  (m & 4) ? c.hi[2][j] : c.lo[2][j]});
+        }
+      }
+    } else {
+      for (size_t i = begin; i < end; ++i) {
+        for (size_t v = 0; v < 3; ++v) extend(corner(order[i], v));
       }
     }
     node.n[0][k] = unit.x, node.n[1][k] = unit.y, node.n[2][k] = unit.z;
@@ -105,10 +137,13 @@ struct TriangleBvhBuilder {
 
   // Builds the subtree of order[begin, end) (its `groups` leaf groups start at group
   // begin / kLanes) with its inner nodes from `node` on, in depth-first order; returns
-  // its reference (a node, a leaf or kNone).
-  int32_t build(size_t begin, size_t end, size_t groups, int32_t node) {
+  // its reference (a node, a leaf or kNone) and its Summary in `out`.
+  int32_t build(size_t begin, size_t end, size_t groups, int32_t node, Summary& out) {
     if (groups == 0) return TriangleBvh::kNone;
-    if (groups == 1) return -static_cast<int32_t>(begin / kLanes) - 1;
+    if (groups == 1) {
+      out = leaf_summary(begin, end);
+      return -static_cast<int32_t>(begin / kLanes) - 1;
+    }
     const auto parts = split_groups(groups);
     // Two levels of median splits: the halves, then each half's halves.
     const size_t half = std::min(end, begin + (parts[0] + parts[1]) * kLanes);
@@ -130,24 +165,19 @@ struct TriangleBvhBuilder {
       next += static_cast<int32_t>(inner_nodes(parts[k]));
     }
     TriangleBvh::Node& n = bvh.nodes_[static_cast<size_t>(node)];
+    Summary summary[TriangleBvh::kWidth];
     const auto child = [&](size_t k) {
-      n.child[k] = build(bounds[k], bounds[k + 1], parts[k], first_child[k]);
-      for (int a = 0; a < 3; ++a) {
-        double lo = kInf, hi = -kInf;
-        for (size_t i = bounds[k]; i < bounds[k + 1]; ++i) {
-          lo = std::min(lo, corner_lo(order[i], a));
-          hi = std::max(hi, corner_hi(order[i], a));
-        }
-        n.lo[a][k] = lo;
-        n.hi[a][k] = hi;
-      }
-      set_slab(n, k, bounds[k], bounds[k + 1]);
+      n.child[k] = build(bounds[k], bounds[k + 1], parts[k], first_child[k], summary[k]);
+      n.lo[0][k] = summary[k].lo.x, n.lo[1][k] = summary[k].lo.y, n.lo[2][k] = summary[k].lo.z;
+      n.hi[0][k] = summary[k].hi.x, n.hi[1][k] = summary[k].hi.y, n.hi[2][k] = summary[k].hi.z;
+      set_slab(n, k, summary[k].area, bounds[k], bounds[k + 1]);
     };
     if (end - begin > 16384) {
       tbb::parallel_invoke([&] { child(0); }, [&] { child(1); }, [&] { child(2); }, [&] { child(3); });
     } else {
       for (size_t k = 0; k < TriangleBvh::kWidth; ++k) child(k);
     }
+    for (const Summary& sk : summary) out.add(sk);
     return node;
   }
 };
@@ -165,7 +195,8 @@ TriangleBvh::TriangleBvh(const TriangleMesh& mesh, const std::vector<Vec3>& plan
   }
   const size_t groups = (n + kLanes - 1) / kLanes;
   nodes_.resize(inner_nodes(groups));
-  root_ = builder.build(0, n, groups, 0);
+  TriangleBvhBuilder::Summary whole;
+  root_ = builder.build(0, n, groups, 0, whole);
   lanes_.resize(groups * kGroupDoubles);
   triangle_of_lane_.resize(groups * kLanes);
   lane_of_triangle_.resize(n);
