@@ -164,20 +164,17 @@ def tessellations(shape, meshes_dir, work):
     if not os.path.exists(src):
         return None
     levels = {"max_planck_head": (1, 2, 3, 4), "venus": (0, 1, 2)}[shape]
-    V, F = None, None
-    for level in range(max(levels) + 1):
+    V, F, current = None, None, 0  # the subdivided (not yet limit) mesh at level `current`
+    for level in levels:
         path = os.path.join(work, f"{shape}_loop{level}.ply")
-        if level in levels and os.path.exists(path):
+        if os.path.exists(path):
             continue
         if V is None:
             V, F = read_mesh(src)
-            for _ in range(level):
-                V, F = loop_subdivide(V, F)
-        elif level > 0:
+        while current < level:
             V, F = loop_subdivide(V, F)
-        if level in levels:
-            write_ply(path, loop_limit(V, F), F)
-    base_triangles = None
+            current += 1
+        write_ply(path, loop_limit(V, F), F)
     for level in levels:
         path = os.path.join(work, f"{shape}_loop{level}.ply")
         with open(path, "rb") as f:

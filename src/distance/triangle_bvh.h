@@ -7,8 +7,8 @@
 // boundary at two or more places, its radius shrinks late and it reports many triangles it
 // did not need: about 7 us a query on venus and up to 30 us on finely tessellated smooth
 // solids, whose triangles crowd a ball that osculates the boundary. This tree visits
-// children nearest first, prunes on exact double boxes and tests a leaf's four triangles in
-// one lane-kernel call, over corners already laid out in lanes (no gather).
+// children nearest first, prunes on exact double boxes and slabs, and tests a leaf's four
+// triangles in one lane-kernel call, over corners already laid out in lanes (no gather).
 //
 // Every answer is exact and independent of the tree's shape: the closest point is the
 // lexicographic (d^2, triangle) minimum over every triangle, the emptiness test's verdict
