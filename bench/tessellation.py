@@ -49,9 +49,10 @@ def icosphere(k):
                   (11, 10, 2), (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8),
                   (3, 8, 9), (4, 9, 5), (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)], np.int64)
     for _ in range(k):
-        V, F, edges = split_faces(V, F)
+        edges, fe = edge_table(F, len(V))
         mid = V[edges[:, 0]] + V[edges[:, 1]]
-        V = np.vstack([V[:len(V) - len(edges)], mid / np.linalg.norm(mid, axis=1)[:, None]])
+        F = split_faces(F, fe, len(V))
+        V = np.vstack([V, mid / np.linalg.norm(mid, axis=1)[:, None]])
     return V, F
 
 
@@ -65,15 +66,13 @@ def edge_table(F, nv):
     return edges, inv.reshape(3, -1).T
 
 
-def split_faces(V, F):
-    """1-to-4 split; the new vertices (placeholders, set by the caller) follow the old ones."""
-    nv = len(V)
-    edges, fe = edge_table(F, nv)
+def split_faces(F, fe, nv):
+    """The faces of the 1-to-4 split of F (fe: edge_table's edges per face), whose edge vertices
+    are numbered nv + edge index, after the nv old ones."""
     e = fe + nv
     a, b, c = F.T
-    F2 = np.vstack([np.c_[a, e[:, 0], e[:, 2]], np.c_[e[:, 0], b, e[:, 1]],
-                    np.c_[e[:, 2], e[:, 1], c], np.c_[e[:, 0], e[:, 1], e[:, 2]]])
-    return np.vstack([V, np.zeros((len(edges), 3))]), F2, edges
+    return np.vstack([np.c_[a, e[:, 0], e[:, 2]], np.c_[e[:, 0], b, e[:, 1]],
+                      np.c_[e[:, 2], e[:, 1], c], np.c_[e[:, 0], e[:, 1], e[:, 2]]])
 
 
 def neighbour_sums(V, edges):
@@ -101,8 +100,7 @@ def loop_subdivide(V, F):
     n, s = neighbour_sums(V, edges)
     beta = loop_beta(n)
     moved = (1 - n * beta)[:, None] * V + beta[:, None] * s
-    _, F2, _ = split_faces(V, F)
-    return np.vstack([moved, edge_points]), F2
+    return np.vstack([moved, edge_points]), split_faces(F, fe, nv)
 
 
 def loop_limit(V, F):

@@ -306,14 +306,14 @@ void DistanceQuery::Impl::build_adjacency() {
   });
   tbb::parallel_sort(half.begin(), half.end());
   m.neighbor.assign(3 * nt, -1);
+  const auto from = [&](int64_t slot) {  // the vertex a half-edge starts at
+    return m.mesh.triangles[static_cast<size_t>(slot / 3)][static_cast<size_t>(slot % 3)];
+  };
   for (size_t k = 0; k + 1 < half.size();) {
     // A closed, consistently oriented manifold edge has exactly two halves, in opposite
     // directions; anything else keeps its -1s.
     size_t e = k + 1;
     while (e < half.size() && half[e].key == half[k].key) ++e;
-    const auto from = [&](int64_t slot) {
-      return m.mesh.triangles[static_cast<size_t>(slot / 3)][static_cast<size_t>(slot % 3)];
-    };
     if (e - k == 2 && from(half[k].slot) != from(half[k + 1].slot)) {  // opposite directions
       m.neighbor[static_cast<size_t>(half[k].slot)] = static_cast<int32_t>(half[k + 1].slot / 3);
       m.neighbor[static_cast<size_t>(half[k + 1].slot)] = static_cast<int32_t>(half[k].slot / 3);

@@ -285,10 +285,6 @@ struct Pending {
   double d2;
 };
 
-inline bool improves(double d2, int32_t t, double best_d2, int32_t best_t) {
-  return d2 < best_d2 || (d2 == best_d2 && t < best_t);
-}
-
 // Pushes the children of `node` with bound <= bound2, nearest on top.
 inline void push_children(const NodeKernels& kernels, const TriangleBvh::Node& node, const Vec3& p,
                           double bound2, Pending* stack, size_t& top) {
@@ -323,21 +319,27 @@ const NodeKernels& node_kernels() {
 #endif
 }
 
-void TriangleBvh::closest(const Vec3& p, double bound2, double margin, double& best_d2, int32_t& best_t) const {
+template <class Leaf>
+void TriangleBvh::nearest_first(const Vec3& p, double bound2, Leaf&& leaf) const {
   if (root_ == kNone) return;
-  const LaneKernels& kernels = lane_kernels();
   const NodeKernels& nodes = node_kernels();
   Pending stack[256];
   size_t top = 0;
   stack[top++] = {root_, 0.0};
   while (top > 0) {
     const Pending e = stack[--top];
-    if (e.d2 > bound2) continue;
+    if (e.d2 > bound2) continue;  // the bound shrank since it was pushed
     if (e.ref >= 0) {
       push_children(nodes, nodes_[static_cast<size_t>(e.ref)], p, bound2, stack, top);
-      continue;
+    } else if (leaf(static_cast<size_t>(-(e.ref + 1)), bound2)) {
+      return;
     }
-    const size_t g = static_cast<size_t>(-(e.ref + 1));
+  }
+}
+
+void TriangleBvh::closest(const Vec3& p, double bound2, double margin, double& best_d2, int32_t& best_t) const {
+  const LaneKernels& kernels = lane_kernels();
+  nearest_first(p, bound2, [&](size_t g, double& bound) {
     double d2[kLanes];
     kernels.squared_distances(p, group_lanes(g), 1, d2);
     const int32_t* tri = group_triangles(g);
@@ -349,33 +351,25 @@ void TriangleBvh::closest(const Vec3& p, double bound2, double margin, double& b
       improved = true;
     }
     if (improved) {
-      const double bound = std::sqrt(best_d2) + margin;
-      bound2 = std::min(bound2, bound * bound);
+      const double b = std::sqrt(best_d2) + margin;
+      bound = std::min(bound, b * b);
     }
-  }
+    return false;
+  });
 }
 
 bool TriangleBvh::any_closer(const Vec3& p, double radius, double margin, double radius2) const {
-  if (root_ == kNone || !(radius > 0.0)) return false;
+  if (!(radius > 0.0)) return false;
   const LaneKernels& kernels = lane_kernels();
-  const NodeKernels& nodes = node_kernels();
-  const double bound = radius + margin, bound2 = bound * bound;
-  Pending stack[256];
-  size_t top = 0;
-  stack[top++] = {root_, 0.0};
-  while (top > 0) {
-    const Pending e = stack[--top];
-    if (e.ref >= 0) {
-      push_children(nodes, nodes_[static_cast<size_t>(e.ref)], p, bound2, stack, top);
-      continue;
-    }
+  const double bound = radius + margin;
+  bool found = false;
+  nearest_first(p, bound * bound, [&](size_t g, double&) {
     double d2[kLanes];
-    kernels.squared_distances(p, group_lanes(static_cast<size_t>(-(e.ref + 1))), 1, d2);
-    for (size_t k = 0; k < kLanes; ++k) {
-      if (d2[k] < radius2) return true;
-    }
-  }
-  return false;
+    kernels.squared_distances(p, group_lanes(g), 1, d2);
+    for (size_t k = 0; k < kLanes; ++k) found = found || d2[k] < radius2;
+    return found;
+  });
+  return found;
 }
 
 }  // namespace medial::detail

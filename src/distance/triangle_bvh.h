@@ -90,6 +90,12 @@ class TriangleBvh {
   std::vector<int32_t> triangle_of_lane_;
   std::vector<int32_t> lane_of_triangle_;  // each triangle's first lane
 
+  // Visits the leaf groups in order of their bound from p, nearest first, skipping every
+  // child whose bound exceeds bound2; leaf(group, bound2) may shrink bound2 and returns
+  // true to stop (triangle_bvh.cpp: closest() and any_closer()).
+  template <class Leaf>
+  void nearest_first(const Vec3& p, double bound2, Leaf&& leaf) const;
+
   friend struct TriangleBvhBuilder;
 };
 

@@ -176,11 +176,6 @@ MEDIAL_LANES_INLINE bool group_beyond(const Lane<W> px, const Lane<W> py, const 
   return all_lanes<W>((sx * sx + sy * sy + sz * sz > reach * reach) | (plane > b) | (-plane > b));
 }
 
-// As DistanceQuery's: lexicographic (distance, triangle index), traversal-independent.
-MEDIAL_LANES_INLINE bool improves(double d2, int32_t t, double best_d2, int32_t best_t) {
-  return d2 < best_d2 || (d2 == best_d2 && t < best_t);
-}
-
 template <size_t W>
 MEDIAL_LANES_INLINE Lane<W> lane_max(const Lane<W> a, const Lane<W> b) {
   return a < b ? b : a;  // std::max(a, b)

@@ -32,6 +32,13 @@ constexpr size_t kLanes = 4;
 constexpr size_t kGroupRows = 17;
 constexpr size_t kGroupDoubles = kGroupRows * kLanes;
 
+// The order every closest-point search keeps (lists, the BVH, brute force): (d^2, triangle
+// index) lexicographically, so the winner does not depend on the order triangles are tested
+// in, and so not on threads or the tree's shape.
+inline __attribute__((always_inline)) bool improves(double d2, int32_t t, double best_d2, int32_t best_t) {
+  return d2 < best_d2 || (d2 == best_d2 && t < best_t);
+}
+
 // One triangle's column of a group: triangle (a, b, c) with plane normal n.
 using TriangleRows = std::array<double, kGroupRows>;
 TriangleRows triangle_rows(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& n);

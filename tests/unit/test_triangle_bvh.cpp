@@ -24,18 +24,6 @@ namespace {
 
 using detail::TriangleBvh;
 
-std::vector<detail::TriangleRows> rows_of(const TriangleMesh& mesh) {
-  std::vector<detail::TriangleRows> rows;
-  for (const auto& t : mesh.triangles) {
-    const Vec3& a = mesh.vertices[static_cast<size_t>(t[0])];
-    const Vec3& b = mesh.vertices[static_cast<size_t>(t[1])];
-    const Vec3& c = mesh.vertices[static_cast<size_t>(t[2])];
-    const Vec3 n = cross(b - a, c - a);
-    rows.push_back(detail::triangle_rows(a, b, c, norm(n) > 0.0 ? n / norm(n) : Vec3{}));
-  }
-  return rows;
-}
-
 std::vector<Vec3> plane_normals(const TriangleMesh& mesh) {
   std::vector<Vec3> out;
   for (const auto& t : mesh.triangles) {
@@ -44,6 +32,19 @@ std::vector<Vec3> plane_normals(const TriangleMesh& mesh) {
     out.push_back(norm(n) > 0.0 ? n / norm(n) : Vec3{});
   }
   return out;
+}
+
+// Each triangle's lane column, as the tree must store it.
+std::vector<detail::TriangleRows> rows_of(const TriangleMesh& mesh) {
+  const std::vector<Vec3> normals = plane_normals(mesh);
+  std::vector<detail::TriangleRows> rows;
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& tri = mesh.triangles[t];
+    rows.push_back(detail::triangle_rows(mesh.vertices[static_cast<size_t>(tri[0])],
+                                         mesh.vertices[static_cast<size_t>(tri[1])],
+                                         mesh.vertices[static_cast<size_t>(tri[2])], normals[t]));
+  }
+  return rows;
 }
 
 double squared_distance(const TriangleMesh& mesh, size_t t, const Vec3& p) {
