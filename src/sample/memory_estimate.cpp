@@ -39,11 +39,12 @@ namespace {
 
 // The process before any grid work: libraries, TBB's threads, the allocator's arenas
 // (refitted with the per-flagged bytes below when the lattice sampler stopped filling the
-// octree's result: docs/performance.md, "Memory estimate").
-constexpr double kFixedBytes = 28.0e6;
+// octree's result, and with the per-triangle bytes when the lanes were kept once:
+// docs/performance.md, "Memory estimate").
+constexpr double kFixedBytes = 24.0e6;
 // Per triangle: the mesh, the BVH, the triangle lanes and the prepared tables (with their
 // vertex share).
-constexpr double kBytesPerTriangle = 410.0;
+constexpr double kBytesPerTriangle = 330.0;
 // Flagged finest voxels: F = a0 P / h^2.
 constexpr double kFlaggedPerProjectedArea = 4.25;
 // The sphere sampler keeps every searched voxel's sphere state (and the octree's finest
