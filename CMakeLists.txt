@@ -112,6 +112,7 @@ add_library(medial SHARED
   src/curvature/boundary_curvature.cpp
   src/curvature/jet_curvature.cpp
   src/reconstruct/sphere_union.cpp
+  src/reconstruct/ball_union_band.cpp
   src/reconstruct/level_set_backend.cpp
   src/curvature/vertex_curvature.cpp
   src/curvature/rusinkiewicz_curvature.cpp

@@ -221,7 +221,7 @@ SpheresRun compute_spheres(const SpheresArgs& args, const SpheresFormats& format
       r.simplify_s = seconds_since(t0);
       r.after = union_stage(*run.query, medial_spheres(points, r.simplified->keep), r.union_voxel, reference,
                             [&](const std::string&, int64_t done, int64_t total) {
-                              progress_line.update("union of spheres after simplification (balls)", done, total);
+                              progress_line.update("union of spheres after simplification (blocks)", done, total);
                             });
     }
   }

@@ -15,17 +15,19 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <vector>
 
+#include <string>
+
 #include "medial/mesh/triangle_mesh.h"
 #include "medial/reconstruct/sphere_union.h"
+#include "reconstruct/ball_union_band.h"
 
 namespace medial::detail {
 
 // Raised with every change to the classes below.
-constexpr int kLevelSetAbi = 2;
+constexpr int kLevelSetAbi = 3;
 
 // A narrow-band signed distance grid in model units, negative inside.
 class LevelSetGrid {
@@ -45,20 +47,23 @@ class LevelSetGrid {
     std::vector<std::array<uint32_t, 4>> quads;
   };
   virtual Contour contour() const = 0;
+  // Empty when `other` has this grid's topology, values and active states; else the first
+  // difference and how many voxels or tiles differ (for tests).
+  virtual std::string difference(const LevelSetGrid& other) const = 0;
 };
 
 class LevelSetBackend {
  public:
   virtual ~LevelSetBackend() = default;
-  // The CSG union of the balls (ParticlesToLevelSet without radius limits: the caller has
-  // already dropped the balls too small to rasterize), interior voxels collapsed into tiles.
-  // `dropped` counts the balls OpenVDB still skipped (its min/max counters); the caller
-  // treats any as an internal error.
-  // `on_ball`, when set, is called with the number of balls rasterized so far, from worker
-  // threads, about every 1/128 of them and at the end.
-  virtual std::unique_ptr<LevelSetGrid> union_of_balls(const std::vector<Sphere>& balls, double voxel_size,
-                                                       double half_width_voxels, int64_t& dropped,
-                                                       const std::function<void(int64_t)>& on_ball) const = 0;
+  // The grid of a union's band (ball_union_band): its leaves, its inside blocks as tiles of
+  // -background, outside +background; pruned as pruneLevelSet leaves a level set.
+  virtual std::unique_ptr<LevelSetGrid> union_of_balls(const BallUnionBand& band, double voxel_size,
+                                                       double half_width_voxels) const = 0;
+  // The same union by OpenVDB's ParticlesToLevelSet (radius limits off), pruned: the test
+  // oracle of ball_union_band. `dropped` counts the balls it skipped all the same.
+  virtual std::unique_ptr<LevelSetGrid> particles_union_of_balls(const std::vector<Sphere>& balls,
+                                                                 double voxel_size, double half_width_voxels,
+                                                                 int64_t& dropped) const = 0;
   // The solid bounded by a closed mesh (tools::meshToLevelSet, float coordinates).
   virtual std::unique_ptr<LevelSetGrid> solid(const TriangleMesh& mesh, double voxel_size,
                                               double half_width_voxels) const = 0;

@@ -1,8 +1,8 @@
 // The level-set module (libmedial_level_set.so): LevelSetBackend over OpenVDB.
 //
-// Rasterization: ParticlesToLevelSet writes, for every ball (c, r), the voxel values
-// h (|x - c|/h - r/h) in a band of half_width_voxels around the sphere and -background inside,
-// CSG-unioned (min) over the balls. Volume: tools::levelSetVolume integrates
+// Union of balls: the band ball_union_band computed (leaves and inside blocks) becomes the
+// grid's leaves and tiles. ParticlesToLevelSet, which writes the same values but visits every
+// voxel of every ball's cube, is kept as that code's test oracle. Volume: tools::levelSetVolume integrates
 // delta(phi) x . grad(phi) over the band (divergence theorem), so it is accurate to O(h^2) for
 // smooth boundaries without ever filling the interior. Contour: tools::volumeToMesh (dual
 // contouring, one vertex per surface voxel) at isovalue 0.
@@ -10,16 +10,12 @@
 // Only this file includes OpenVDB; see level_set.h for why it is a separate module.
 #include <limits>
 #include <memory>
-#include <mutex>
+#include <string>
 #include <vector>
 
 #include "reconstruct/level_set.h"
 
 // OpenVDB is found as a system include (an imported target), so its own warnings stay out.
-#include <algorithm>
-#include <atomic>
-#include <functional>
-
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Composite.h>
 #include <openvdb/tools/LevelSetMeasure.h>
@@ -32,13 +28,10 @@ namespace medial::detail {
 namespace {
 
 // The particle-list interface ParticlesToLevelSet expects.
-// getPosRad() is called once per ball as it is rasterized, so it also counts them for the
-// progress callback.
 class BallList {
  public:
   using PosType = openvdb::Vec3R;
-  BallList(const std::vector<Sphere>& balls, const std::function<void(int64_t)>& on_ball)
-      : balls_(balls), on_ball_(on_ball), step_(std::max<int64_t>(1, static_cast<int64_t>(balls.size()) / 128)) {}
+  explicit BallList(const std::vector<Sphere>& balls) : balls_(balls) {}
   size_t size() const { return balls_.size(); }
   void getPos(size_t n, openvdb::Vec3R& xyz) const {
     const Vec3& c = balls_[n].center;
@@ -47,18 +40,18 @@ class BallList {
   void getPosRad(size_t n, openvdb::Vec3R& xyz, openvdb::Real& radius) const {
     getPos(n, xyz);
     radius = balls_[n].radius;
-    if (on_ball_) {
-      const int64_t done = done_.fetch_add(1, std::memory_order_relaxed) + 1;
-      if (done % step_ == 0) on_ball_(done);
-    }
   }
 
  private:
   const std::vector<Sphere>& balls_;
-  const std::function<void(int64_t)>& on_ball_;
-  const int64_t step_;
-  mutable std::atomic<int64_t> done_{0};
 };
+
+openvdb::FloatGrid::Ptr empty_level_set(double voxel_size, double half_width_voxels) {
+  openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(static_cast<float>(half_width_voxels * voxel_size));
+  grid->setTransform(openvdb::math::Transform::createLinearTransform(voxel_size));
+  grid->setGridClass(openvdb::GRID_LEVEL_SET);
+  return grid;
+}
 
 class OpenVdbGrid final : public LevelSetGrid {
  public:
@@ -94,6 +87,32 @@ class OpenVdbGrid final : public LevelSetGrid {
     return c;
   }
 
+  std::string difference(const LevelSetGrid& other) const override {
+    const openvdb::FloatTree& a = grid_->tree();
+    const openvdb::FloatTree& b = static_cast<const OpenVdbGrid&>(other).grid_->tree();
+    if (!a.hasSameTopology(b)) {
+      return "topology: " + std::to_string(a.leafCount()) + " leaves, " + std::to_string(a.activeVoxelCount()) +
+             " active voxels, " + std::to_string(a.activeTileCount()) + " active tiles vs " +
+             std::to_string(b.leafCount()) + ", " + std::to_string(b.activeVoxelCount()) + ", " +
+             std::to_string(b.activeTileCount());
+    }
+    openvdb::tree::ValueAccessor<const openvdb::FloatTree> other_values(b);
+    std::string first;
+    int64_t differ = 0;
+    for (auto it = a.cbeginValueAll(); it; ++it) {
+      const openvdb::Coord c = it.getCoord();
+      const float v = other_values.getValue(c);
+      if (v == *it && other_values.isValueOn(c) == it.isValueOn()) continue;
+      if (differ++ == 0) {
+        first = "at (" + std::to_string(c.x()) + ", " + std::to_string(c.y()) + ", " + std::to_string(c.z()) +
+                "), depth " + std::to_string(it.getDepth()) + ": " + std::to_string(*it) +
+                (it.isValueOn() ? " on" : " off") + " vs " + std::to_string(v) +
+                (other_values.isValueOn(c) ? " on" : " off");
+      }
+    }
+    return differ == 0 ? std::string() : std::to_string(differ) + " values differ, first " + first;
+  }
+
  private:
   openvdb::FloatGrid::Ptr grid_;
 };
@@ -102,20 +121,49 @@ class OpenVdbBackend final : public LevelSetBackend {
  public:
   OpenVdbBackend() { openvdb::initialize(); }
 
-  std::unique_ptr<LevelSetGrid> union_of_balls(const std::vector<Sphere>& balls, double voxel_size,
-                                               double half_width_voxels, int64_t& dropped,
-                                               const std::function<void(int64_t)>& on_ball) const override {
-    openvdb::FloatGrid::Ptr grid =
-        openvdb::FloatGrid::create(static_cast<float>(half_width_voxels * voxel_size));
-    grid->setTransform(openvdb::math::Transform::createLinearTransform(voxel_size));
-    grid->setGridClass(openvdb::GRID_LEVEL_SET);
+  std::unique_ptr<LevelSetGrid> union_of_balls(const BallUnionBand& band, double voxel_size,
+                                               double half_width_voxels) const override {
+    openvdb::FloatGrid::Ptr grid = empty_level_set(voxel_size, half_width_voxels);
+    openvdb::FloatTree& tree = grid->tree();
+    const float background = grid->background();
+    using Leaf = openvdb::FloatTree::LeafNodeType;
+    static_assert(Leaf::SIZE == 512, "ball_union_band writes leaves of 8^3 voxels");
+    for (const BandLeaf& from : band.leaves) {
+      auto* leaf = new Leaf(openvdb::Coord(from.origin[0], from.origin[1], from.origin[2]), background, false);
+      for (openvdb::Index k = 0; k < Leaf::SIZE; ++k) {
+        leaf->setValueOnly(k, from.value[k]);
+        if ((from.active[k >> 6] >> (k & 63)) & 1u) leaf->setValueOn(k);
+      }
+      tree.addLeaf(leaf);  // the tree owns it
+    }
+    for (const InsideCube& cube : band.inside) {
+      // Level 1 holds tiles of 8^3 voxels, level 2 tiles of 128^3 (Tree4<float, 5, 4, 3>).
+      const int32_t step = cube.edge >= 128 ? 128 : 8;
+      const openvdb::Index level = cube.edge >= 128 ? 2 : 1;
+      for (int32_t x = 0; x < cube.edge; x += step) {
+        for (int32_t y = 0; y < cube.edge; y += step) {
+          for (int32_t z = 0; z < cube.edge; z += step) {
+            const openvdb::Coord c(cube.origin[0] + x, cube.origin[1] + y, cube.origin[2] + z);
+            tree.addTile(level, c, -background, /*active=*/false);
+          }
+        }
+      }
+    }
+    openvdb::tools::pruneLevelSet(tree);
+    return std::make_unique<OpenVdbGrid>(std::move(grid));
+  }
+
+  std::unique_ptr<LevelSetGrid> particles_union_of_balls(const std::vector<Sphere>& balls, double voxel_size,
+                                                         double half_width_voxels,
+                                                         int64_t& dropped) const override {
+    openvdb::FloatGrid::Ptr grid = empty_level_set(voxel_size, half_width_voxels);
     dropped = 0;
     if (!balls.empty()) {
       openvdb::tools::ParticlesToLevelSet<openvdb::FloatGrid> raster(*grid);
       raster.setRmin(0.0);
       // The default Rmax of 100 voxels would silently drop large medial balls.
       raster.setRmax(std::numeric_limits<openvdb::Real>::max());
-      raster.rasterizeSpheres(BallList(balls, on_ball));
+      raster.rasterizeSpheres(BallList(balls));
       raster.finalize(/*prune=*/false);
       dropped = static_cast<int64_t>(raster.getMinCount()) + static_cast<int64_t>(raster.getMaxCount());
       // Interior voxels are written one by one; collapse them into tiles.

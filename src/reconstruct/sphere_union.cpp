@@ -1,7 +1,7 @@
 // Union of balls as a narrow-band level set, and its reconstruction error.
 //
-// The level sets are OpenVDB's, reached through the level-set module (level_set.h, loaded on
-// first use): ParticlesToLevelSet rasterizes the balls, levelSetVolume measures volumes to
+// The union's narrow band is computed here (ball_union_band.h); the level sets are OpenVDB's,
+// reached through the level-set module (level_set.h, loaded on first use): levelSetVolume measures volumes to
 // O(h^2) without filling the interior, volumeToMesh contours the zero level set. This file
 // keeps the policy: input validation, the radius filter, the quad split, the orientation and
 // the distances between the boundaries.
@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <sstream>
@@ -20,14 +21,10 @@
 
 #include "medial/distance/distance_query.h"
 #include "medial/errors.h"
+#include "reconstruct/ball_union_band.h"
 #include "reconstruct/level_set.h"
 
 namespace medial {
-
-namespace {
-// About 10 minutes of rasterization on 2 cores (1e9 visits take about 15 s).
-constexpr double kMaxVoxelVisits = 4e10;
-}  // namespace
 
 struct SphereUnion::Impl {
   std::unique_ptr<detail::LevelSetGrid> grid;  // narrow-band SDF, model units, negative inside
@@ -246,10 +243,9 @@ SphereUnion::SphereUnion(const std::vector<Sphere>& spheres, const Options& opti
   u.voxel_size = options.voxel_size;
   u.half_width_voxels = options.half_width_voxels;
 
-  // Small balls are filtered here rather than by ParticlesToLevelSet's own Rmin test: its
-  // skip counter is written back from whichever TBB body ran last, not summed (OpenVDB 10),
-  // so it is not reliable under threads. The comparison is OpenVDB's own: R = rad / dx < Rmin.
-  // A ball of radius 0 has no volume and is skipped even when min_radius_voxels is 0.
+  // Small balls are skipped by OpenVDB's own comparison, R = rad / dx < Rmin, so that the
+  // reference rasterizer (ParticlesToLevelSet) would keep the same balls. A ball of radius 0
+  // has no volume and is skipped even when min_radius_voxels is 0.
   const double inv_dx = 1.0 / options.voxel_size;
   std::vector<Sphere> kept;
   kept.reserve(spheres.size());
@@ -261,27 +257,15 @@ SphereUnion::SphereUnion(const std::vector<Sphere>& spheres, const Options& opti
     }
   }
   u.rasterized = static_cast<int64_t>(kept.size());
-  // ParticlesToLevelSet visits every voxel of every ball's cube (interior included): refuse a
-  // grid so fine that this would take hours or exhaust memory, rather than appear to hang.
-  double visits = 0.0;
-  for (const Sphere& s : kept) visits += std::pow(2.0 * (s.radius * inv_dx + options.half_width_voxels), 3.0);
-  if (visits > kMaxVoxelVisits) {
-    std::ostringstream msg;
-    msg << "SphereUnion: voxel size " << options.voxel_size << " is too fine for these " << kept.size()
-        << " balls (" << visits << " voxel visits, limit " << kMaxVoxelVisits
-        << "); use a coarser union grid";
-    throw InvalidInputError(msg.str());
-  }
-
-  int64_t dropped = 0;
-  const int64_t total = static_cast<int64_t>(kept.size());
-  std::function<void(int64_t)> on_ball;
-  if (progress) on_ball = [&](int64_t done) { progress("union of spheres (balls)", std::min(done, total), total); };
-  u.grid = backend.union_of_balls(kept, options.voxel_size, options.half_width_voxels, dropped, on_ball);
-  if (progress && total > 0) progress("union of spheres (balls)", total, total);
-  if (dropped != 0) {
-    throw NumericalError("SphereUnion: OpenVDB skipped balls that passed the radius filter");
-  }
+  // A grid too fine for its balls is refused by ball_union_band (InvalidInputError) once its
+  // band outgrows max_leaves, before it exhausts memory.
+  detail::BallUnionBandOptions band_options;
+  band_options.voxel_size = options.voxel_size;
+  band_options.background = static_cast<float>(options.half_width_voxels * options.voxel_size);
+  std::function<void(int64_t, int64_t)> on_block;
+  if (progress) on_block = [&](int64_t done, int64_t total) { progress("union of spheres (blocks)", done, total); };
+  const detail::BallUnionBand band = detail::ball_union_band(kept, band_options, on_block);
+  u.grid = backend.union_of_balls(band, options.voxel_size, options.half_width_voxels);
 }
 
 SphereUnion::~SphereUnion() = default;

@@ -28,7 +28,7 @@ std::filesystem::path temp_dir(const char* name) {
   return dir;
 }
 
-TEST(ProgressCli, JsonLinesEndEveryStageAndCountTheUnionByBalls) {
+TEST(ProgressCli, JsonLinesEndEveryStageAndCountTheUnionByBlocks) {
   const auto dir = temp_dir("medial_progress_json");
   const CliRun run = cli("spheres " + spot() + " --resolution 48 --progress json -o " +
                          shell_quote((dir / "s.txt").string()) + " --report " + shell_quote((dir / "r.json").string()));
@@ -48,11 +48,9 @@ TEST(ProgressCli, JsonLinesEndEveryStageAndCountTheUnionByBalls) {
     elapsed = j["elapsed_s"];
     last[j["stage"]] = {done, total};
   }
-  ASSERT_TRUE(last.count("union of spheres (balls)")) << run.err;
+  ASSERT_TRUE(last.count("union of spheres (blocks)")) << run.err;
   for (const auto& [stage, counts] : last) EXPECT_EQ(counts.first, counts.second) << stage;
-  std::ifstream in(dir / "r.json");
-  const nlohmann::json report = nlohmann::json::parse(in);
-  EXPECT_EQ(last["union of spheres (balls)"].second, report["reconstruction"]["spheres_rasterized"].get<int64_t>());
+  EXPECT_GT(last["union of spheres (blocks)"].second, 0);
 }
 
 TEST(ProgressCli, QuietAndNoneWriteNoProgress) {

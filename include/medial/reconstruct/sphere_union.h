@@ -25,9 +25,10 @@ struct Sphere {
 std::vector<Sphere> medial_spheres(const MedialPoints& points, const std::vector<uint8_t>& keep = {});
 
 // Union of balls rasterized as a signed-distance level set on a grid of cubic voxels of edge
-// `voxel_size` (model units), negative inside. OpenVDB's particle rasterizer represents a
-// ball only when its radius is at least `min_radius_voxels` voxels; smaller balls are
-// skipped and counted, never silently lost.
+// `voxel_size` (model units), negative inside, with OpenVDB's ParticlesToLevelSet values
+// (computed only in the narrow band, docs/sheets-and-spheres.md). A ball is represented only
+// when its radius is at least `min_radius_voxels` voxels; smaller balls are skipped and
+// counted, never silently lost.
 class SphereUnion {
  public:
   struct Options {
@@ -35,8 +36,10 @@ class SphereUnion {
     double half_width_voxels = 3.0;  // narrow band on each side, voxels (>= 2)
     double min_radius_voxels = 1.0;  // smaller balls are skipped (counted in skipped())
   };
-  // `progress`, when set, hears ("union of spheres (balls)", balls rasterized, balls) from
-  // worker threads while the balls are rasterized.
+  // `progress`, when set, hears ("union of spheres (blocks)", blocks done, blocks) from worker
+  // threads while the band is computed; a block is a cube of 32^3 voxels. Throws
+  // InvalidInputError when the band would need more than 2^19 leaves of 8^3 voxels (about
+  // 2.3 GB while the grid is built): the grid is too fine for its balls.
   SphereUnion(const std::vector<Sphere>& spheres, const Options& options, const ProgressCallback& progress = {});
   ~SphereUnion();
   SphereUnion(SphereUnion&&) noexcept;
