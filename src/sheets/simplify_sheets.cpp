@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <queue>
 #include <string>
 #include <tuple>
@@ -82,18 +83,69 @@ void ball_runs(const CoverageGrid& grid, const Vec3& x, double r, std::vector<Ru
   }
 }
 
-// The union of the balls of `members` as disjoint runs sorted by (row, i0).
+// The union of the balls of `members` as maximal runs sorted by (row, i0): each ball's runs
+// set bits in a bitmap of the members' bounding box, which is then read row by row. (A sort
+// of every ball's runs cost 27 % of `medial spheres --simplify` on the pear at 256.)
 std::vector<Run> union_runs(const CoverageGrid& grid, const MedialPoints& points, const std::vector<int32_t>& members) {
-  std::vector<Run> runs;
-  for (int32_t n : members) ball_runs(grid, points.position[n], points.radius[n], runs);
-  std::sort(runs.begin(), runs.end(),
-            [](const Run& a, const Run& b) { return std::tie(a.row, a.i0) < std::tie(b.row, b.i0); });
   std::vector<Run> merged;
-  for (const Run& run : runs) {
-    if (!merged.empty() && merged.back().row == run.row && run.i0 <= merged.back().i1 + 1) {
-      merged.back().i1 = std::max(merged.back().i1, run.i1);
-    } else {
-      merged.push_back(run);
+  if (members.empty()) return merged;
+  // The members' cells: rows (j, k) in [j0, j1] x [k0, k1], cells i in [i0, i1].
+  int64_t lo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, hi[3] = {-1, -1, -1};
+  const int64_t n_cells[3] = {grid.nx, grid.ny, grid.nz};
+  for (int32_t n : members) {
+    const Vec3& x = points.position[n];
+    const double c[3] = {x.x, x.y, x.z}, o[3] = {grid.origin.x, grid.origin.y, grid.origin.z};
+    for (int a = 0; a < 3; ++a) {
+      int64_t first, last;
+      if (!cell_span(c[a], points.radius[n], o[a], grid.g, n_cells[a], first, last)) continue;
+      lo[a] = std::min(lo[a], first);
+      hi[a] = std::max(hi[a], last);
+    }
+  }
+  if (hi[0] < lo[0] || hi[1] < lo[1] || hi[2] < lo[2]) return merged;
+  const int64_t words = (hi[0] - lo[0]) / 64 + 1, ny = hi[1] - lo[1] + 1;
+  std::vector<uint64_t> bits(static_cast<size_t>(words * ny * (hi[2] - lo[2] + 1)), 0);
+  std::vector<Run> runs;
+  for (int32_t n : members) {
+    runs.clear();
+    ball_runs(grid, points.position[n], points.radius[n], runs);
+    for (const Run& run : runs) {
+      const int64_t k = run.row / grid.ny, j = run.row % grid.ny;
+      uint64_t* row = bits.data() + ((k - lo[2]) * ny + (j - lo[1])) * words;
+      for (int64_t i = run.i0 - lo[0], end = run.i1 - lo[0]; i <= end;) {
+        const int64_t bit = i & 63, count = std::min<int64_t>(64 - bit, end - i + 1);
+        row[i >> 6] |= (count == 64 ? ~uint64_t{0} : ((uint64_t{1} << count) - 1) << bit);
+        i += count;
+      }
+    }
+  }
+  for (int64_t k = lo[2]; k <= hi[2]; ++k) {
+    for (int64_t j = lo[1]; j <= hi[1]; ++j) {
+      const uint64_t* row = bits.data() + ((k - lo[2]) * ny + (j - lo[1])) * words;
+      const int64_t row_id = k * grid.ny + j;
+      int64_t start = -1;  // first cell of the open run
+      for (int64_t w = 0; w < words; ++w) {
+        uint64_t word = row[w];
+        int64_t at = 0;  // bits of this word already read
+        while (at < 64) {
+          if (start < 0) {
+            const uint64_t rest = word >> at;
+            if (rest == 0) break;
+            at += __builtin_ctzll(rest);
+            start = w * 64 + at;
+          } else {
+            const uint64_t rest = ~word >> at;
+            if (rest == 0) break;
+            at += __builtin_ctzll(rest);
+            merged.push_back({row_id, static_cast<int32_t>(lo[0] + start), static_cast<int32_t>(lo[0] + w * 64 + at - 1)});
+            start = -1;
+          }
+        }
+      }
+      if (start >= 0) {
+        const int64_t last = hi[0] - lo[0];  // bits past the box are never set
+        merged.push_back({row_id, static_cast<int32_t>(lo[0] + start), static_cast<int32_t>(lo[0] + last)});
+      }
     }
   }
   return merged;
