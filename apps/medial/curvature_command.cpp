@@ -177,7 +177,7 @@ CurvatureRun compute_curvature(const CurvatureArgs& args, const CurvatureSetting
     options.curves = args.curves;
     options.canal = args.canal;
     options.map = settings.map;
-    r.boundary = boundary_curvature(*r.run->query, r.run->result, r.run->sheets, options);
+    r.boundary = boundary_curvature(r.run->query(), r.run->result, r.run->sheets, options);
   }
   if (settings.jet_method) run_jet(args, settings, r);
   r.source = r.boundary ? r.boundary->mapped.source

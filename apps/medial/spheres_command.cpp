@@ -180,7 +180,7 @@ struct SpheresRun {
 // for the 49k balls of data/spot.obj at resolution 256) for a boundary that moves by less
 // than a voxel.
 double union_voxel_size(const SpheresArgs& args, const MedialRun& run) {
-  const double longest = run.query->bbox().longest_side();
+  const double longest = run.query().bbox().longest_side();
   return args.union_voxel_size  ? *args.union_voxel_size
          : args.union_resolution ? longest / *args.union_resolution
                                  : kDefaultUnionVoxelRelMedial * run.result.voxel_size;
@@ -189,7 +189,7 @@ double union_voxel_size(const SpheresArgs& args, const MedialRun& run) {
 // Simplification's coverage grid is dense over the balls' box (inside the mesh's): refuse a
 // grid too fine for memory before the union's work.
 void check_coverage_grid(const MedialRun& run, double union_voxel) {
-  const Vec3 e = run.query->bbox().extent();
+  const Vec3 e = run.query().bbox().extent();
   const double cells = (e.x / union_voxel + 2.0) * (e.y / union_voxel + 2.0) * (e.z / union_voxel + 2.0);
   if (cells > static_cast<double>(kMaxCoverageCells)) {
     throw InvalidInputError("--simplify: a union voxel of " + detail::format_number(union_voxel) +
@@ -212,14 +212,14 @@ SpheresRun compute_spheres(const SpheresArgs& args, const SpheresFormats& format
       progress_line.update(stage, done, total);
     };
     std::unique_ptr<ReconstructionReference> reference;
-    r.before = union_stage(*run.query, medial_spheres(points), r.union_voxel, reference, progress);
+    r.before = union_stage(run.query(), medial_spheres(points), r.union_voxel, reference, progress);
     if (args.simplify) {
       const auto t0 = std::chrono::steady_clock::now();
       SimplifyOptions options = args.simplify_options;
       options.voxel_size = r.union_voxel;
       r.simplified = simplify_sheets(points, options, progress);
       r.simplify_s = seconds_since(t0);
-      r.after = union_stage(*run.query, medial_spheres(points, r.simplified->keep), r.union_voxel, reference,
+      r.after = union_stage(run.query(), medial_spheres(points, r.simplified->keep), r.union_voxel, reference,
                             [&](const std::string&, int64_t done, int64_t total) {
                               progress_line.update("union of spheres after simplification (blocks)", done, total);
                             });

@@ -54,7 +54,7 @@ void bind_curvature(py::module_& m) {
         FileOrderCurvature file_order;
         run_interruptible(
             [&](const ProgressCallback&) {
-              const BoundaryCurvature boundary = boundary_curvature(*run.query, run.result, run.sheets, {});
+              const BoundaryCurvature boundary = boundary_curvature(run.query(), run.result, run.sheets, {});
               file_order = in_file_order(*run.loaded, boundary.mapped.curvature, boundary.mapped.source);
             },
             progress, threads);

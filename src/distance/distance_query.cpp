@@ -30,6 +30,7 @@
 #include "medial/errors.h"
 #include "triangle_bvh.h"
 #include "triangle_lanes.h"
+#include "util/uninitialized_allocator.h"
 
 namespace medial {
 
@@ -263,20 +264,25 @@ bool DistanceQuery::Impl::parity_inside(const Vec3& p) const {
 // Face normals, the plane normals of the plane bound and the mean area.
 void DistanceQuery::Impl::build_face_tables() {
   Impl& m = *this;
-  m.face_normal.resize(m.mesh.triangles.size());
-  m.plane_normal.resize(m.mesh.triangles.size());
-  for (size_t t = 0; t < m.mesh.triangles.size(); ++t) {
-    const auto ti = static_cast<int32_t>(t);
-    const Vec3 n = cross(m.corner(ti, 1) - m.corner(ti, 0), m.corner(ti, 2) - m.corner(ti, 0));
-    const double len = norm(n);
-    m.mean_area += 0.5 * len;
-    m.face_normal[t] = len > 0.0 ? n / len : Vec3{};
-    // The plane bound needs a normal whose direction is accurate: the cross product of two
-    // edges loses about eps x |e1| |e2| / |n| of it, so slivers (|n| < 1e-6 |e1| |e2|, a
-    // direction error above 1e-10) get none and are always tested exactly.
-    const double e1 = norm(m.corner(ti, 1) - m.corner(ti, 0)), e2 = norm(m.corner(ti, 2) - m.corner(ti, 0));
-    m.plane_normal[t] = len > 1e-6 * e1 * e2 ? m.face_normal[t] : Vec3{};
-  }
+  const size_t nt = m.mesh.triangles.size();
+  m.face_normal.resize(nt);
+  m.plane_normal.resize(nt);
+  std::vector<double> area(nt);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, nt, 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t t = r.begin(); t != r.end(); ++t) {
+      const auto ti = static_cast<int32_t>(t);
+      const Vec3 n = cross(m.corner(ti, 1) - m.corner(ti, 0), m.corner(ti, 2) - m.corner(ti, 0));
+      const double len = norm(n);
+      area[t] = 0.5 * len;
+      m.face_normal[t] = len > 0.0 ? n / len : Vec3{};
+      // The plane bound needs a normal whose direction is accurate: the cross product of two
+      // edges loses about eps x |e1| |e2| / |n| of it, so slivers (|n| < 1e-6 |e1| |e2|, a
+      // direction error above 1e-10) get none and are always tested exactly.
+      const double e1 = norm(m.corner(ti, 1) - m.corner(ti, 0)), e2 = norm(m.corner(ti, 2) - m.corner(ti, 0));
+      m.plane_normal[t] = len > 1e-6 * e1 * e2 ? m.face_normal[t] : Vec3{};
+    }
+  });
+  for (size_t t = 0; t < nt; ++t) m.mean_area += area[t];  // in triangle order, as a serial sum
   m.mean_area /= static_cast<double>(m.mesh.triangles.size());
 }
 
@@ -293,7 +299,7 @@ void DistanceQuery::Impl::build_adjacency() {
     int64_t slot;   // 3 t + i
     bool operator<(const HalfEdge& o) const { return key < o.key || (key == o.key && slot < o.slot); }
   };
-  std::vector<HalfEdge> half(3 * nt);
+  std::vector<HalfEdge, detail::UninitializedAllocator<HalfEdge>> half(3 * nt);  // filled in parallel
   tbb::parallel_for(tbb::blocked_range<size_t>(0, nt, 4096), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t t = r.begin(); t != r.end(); ++t) {
       const auto& tri = m.mesh.triangles[t];
@@ -323,25 +329,40 @@ void DistanceQuery::Impl::build_adjacency() {
   for (size_t t = 0; t < m.neighbor.size(); ++t) {
     if (m.neighbor[t] < 0) throw InvalidInputError("DistanceQuery: the mesh is not closed (prepare_mesh() it first)");
   }
-  // Angle-weighted vertex pseudo-normals, summed in triangle order.
-  m.vertex_normal.assign(m.mesh.vertices.size(), Vec3{});
+  // Angle-weighted vertex pseudo-normals, summed in triangle order: each vertex's corners
+  // listed in triangle order (a counting sort), then summed per vertex in parallel.
+  const size_t nv = m.mesh.vertices.size();
+  std::vector<int64_t> first(nv + 1, 0);
+  for (const auto& tri : m.mesh.triangles) {
+    for (int32_t v : tri) ++first[static_cast<size_t>(v) + 1];
+  }
+  for (size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
+  std::vector<int64_t> next(first.begin(), first.end() - 1);
+  std::vector<int64_t> corners(3 * nt);  // 3 t + i, grouped by vertex
   for (size_t t = 0; t < nt; ++t) {
-    const auto& tri = m.mesh.triangles[t];
-    for (int i = 0; i < 3; ++i) {
-      const auto ti = static_cast<int32_t>(t);
-      const Vec3 e1 = m.corner(ti, (i + 1) % 3) - m.corner(ti, i);
-      const Vec3 e2 = m.corner(ti, (i + 2) % 3) - m.corner(ti, i);
-      const double l1 = norm(e1);
-      const double l2 = norm(e2);
-      if (!(l1 > 0.0 && l2 > 0.0)) continue;
-      const double angle = std::acos(std::clamp(dot(e1, e2) / (l1 * l2), -1.0, 1.0));
-      m.vertex_normal[static_cast<size_t>(tri[i])] += angle * m.face_normal[t];
+    for (size_t i = 0; i < 3; ++i) {
+      corners[static_cast<size_t>(next[static_cast<size_t>(m.mesh.triangles[t][i])]++)] = static_cast<int64_t>(3 * t + i);
     }
   }
-  for (Vec3& n : m.vertex_normal) {
-    const double len = norm(n);
-    if (len > 0.0) n = n / len;
-  }
+  m.vertex_normal.resize(nv);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, nv, 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t v = r.begin(); v != r.end(); ++v) {
+      Vec3 n{};
+      for (int64_t k = first[v]; k < first[v + 1]; ++k) {
+        const auto ti = static_cast<int32_t>(corners[static_cast<size_t>(k)] / 3);
+        const auto i = static_cast<int>(corners[static_cast<size_t>(k)] % 3);
+        const Vec3 e1 = m.corner(ti, (i + 1) % 3) - m.corner(ti, i);
+        const Vec3 e2 = m.corner(ti, (i + 2) % 3) - m.corner(ti, i);
+        const double l1 = norm(e1);
+        const double l2 = norm(e2);
+        if (!(l1 > 0.0 && l2 > 0.0)) continue;
+        const double angle = std::acos(std::clamp(dot(e1, e2) / (l1 * l2), -1.0, 1.0));
+        n += angle * m.face_normal[static_cast<size_t>(ti)];
+      }
+      const double len = norm(n);
+      m.vertex_normal[v] = len > 0.0 ? n / len : n;
+    }
+  });
 }
 
 void DistanceQuery::Impl::set_cull_margin() {

@@ -188,11 +188,13 @@ TriangleBvh::TriangleBvh(const TriangleMesh& mesh, const std::vector<Vec3>& plan
   std::vector<int32_t> order(n);
   std::iota(order.begin(), order.end(), 0);
   TriangleBvhBuilder builder{*this, mesh, order, std::vector<double>(3 * n)};
-  for (size_t t = 0; t < n; ++t) {
-    const auto ti = static_cast<int32_t>(t);
-    const Vec3 c = (builder.corner(ti, 0) + builder.corner(ti, 1) + builder.corner(ti, 2)) / 3.0;
-    builder.centroid[3 * t] = c.x, builder.centroid[3 * t + 1] = c.y, builder.centroid[3 * t + 2] = c.z;
-  }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t t = r.begin(); t != r.end(); ++t) {
+      const auto ti = static_cast<int32_t>(t);
+      const Vec3 c = (builder.corner(ti, 0) + builder.corner(ti, 1) + builder.corner(ti, 2)) / 3.0;
+      builder.centroid[3 * t] = c.x, builder.centroid[3 * t + 1] = c.y, builder.centroid[3 * t + 2] = c.z;
+    }
+  });
   const size_t groups = (n + kLanes - 1) / kLanes;
   nodes_.resize(inner_nodes(groups));
   TriangleBvhBuilder::Summary whole;

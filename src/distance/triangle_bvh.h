@@ -23,6 +23,7 @@
 #include "medial/mesh/triangle_mesh.h"
 #include "medial/vec3.h"
 #include "triangle_lanes.h"
+#include "util/uninitialized_allocator.h"
 
 namespace medial::detail {
 
@@ -86,7 +87,7 @@ class TriangleBvh {
   // Groups of lanes in the tree's leaf order, and the triangle of each lane (the last
   // group padded with copies of its last triangle: a copy changes no minimum, no verdict,
   // and a list drops duplicates).
-  std::vector<double> lanes_;
+  std::vector<double, UninitializedAllocator<double>> lanes_;  // written in parallel
   std::vector<int32_t> triangle_of_lane_;
   std::vector<int32_t> lane_of_triangle_;  // each triangle's first lane
 

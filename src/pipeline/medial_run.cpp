@@ -4,8 +4,10 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <utility>
 
@@ -14,6 +16,16 @@
 #include "util/format_number.h"
 
 namespace medial {
+
+namespace detail {
+// MedialRun::query(), built once on first use.
+struct LazyQuery {
+  std::shared_ptr<const LoadedMesh> loaded;
+  std::once_flag once;
+  std::unique_ptr<DistanceQuery> query;
+  std::atomic<double> seconds{0.0};
+};
+}  // namespace detail
 
 const char* version() { return MEDIAL_VERSION; }
 
@@ -184,7 +196,7 @@ nlohmann::json parameters_json(const MedialRun& run, const MedialRunOptions& run
          {"corner_spread_rel_angle", d.corner_spread_rel_angle},
          {"prune_non_salient", d.prune_non_salient},
          {"foot_point_tolerance", result.foot_tolerance},
-         {"retract_slack", retract_slack(*run.query)},
+         {"retract_slack", retract_slack(bounding_box(run.loaded->prepared.mesh))},
          {"sheet_angle", sheet_options.max_normal_angle},
          {"min_sheet_points", sheet_options.min_sheet_points},
          {"min_normal_object_angle", sheet_options.min_normal_object_angle},
@@ -272,13 +284,25 @@ MedialRun run_medial(std::shared_ptr<const LoadedMesh> loaded, const MedialRunOp
   to_model_units(run.result, run.frame);
   if (run.result.points.size() == 0) explain_empty_run(run, options);
 
-  // The later stages (curvature, the union of spheres) query the model-unit mesh.
-  t0 = std::chrono::steady_clock::now();
-  run.query = std::make_unique<DistanceQuery>(mesh);
-  run.bvh_s += seconds_since(t0);
+  // The later stages (curvature, the union of spheres) query the model-unit mesh: built when
+  // first asked for (MedialRun::query()).
+  run.lazy_query_ = std::make_shared<detail::LazyQuery>();
+  run.lazy_query_->loaded = run.loaded;
   run.result.times.distance_query_s = run.bvh_s;
   return run;
 }
+
+const DistanceQuery& MedialRun::query() const {
+  detail::LazyQuery& lazy = *lazy_query_;
+  std::call_once(lazy.once, [&lazy] {
+    const auto t0 = std::chrono::steady_clock::now();
+    lazy.query = std::make_unique<DistanceQuery>(lazy.loaded->prepared.mesh);
+    lazy.seconds = seconds_since(t0);
+  });
+  return *lazy.query;
+}
+
+double MedialRun::query_s() const { return lazy_query_ ? lazy_query_->seconds.load() : 0.0; }
 
 std::string medial_report_json(const MedialRun& run, const MedialRunOptions& run_options, const std::string& mesh_path,
                                const std::string& command) {
@@ -309,7 +333,7 @@ std::string medial_report_json(const MedialRun& run, const MedialRunOptions& run
           {"times_s",
            {{"read", loaded.read_s},
             {"prepare", loaded.prepare_s},
-            {"bvh", run.bvh_s},
+            {"bvh", run.bvh_s + run.query_s()},
             {"detect", result.times.detect_s},
             {"retract", result.times.retract_s},
             {"fill", result.lattice.fill_s},

@@ -13,8 +13,9 @@ namespace medial {
 
 double foot_point_tolerance(const DistanceQuery& query) { return 1e-7 * query.bbox().diagonal(); }
 
-double retract_slack(const DistanceQuery& query) {
-  const BoundingBox& box = query.bbox();
+double retract_slack(const DistanceQuery& query) { return retract_slack(query.bbox()); }
+
+double retract_slack(const BoundingBox& box) {
   double max_abs = 0.0;
   for (int axis = 0; axis < 3; ++axis) max_abs = std::max({max_abs, std::abs(box.min[axis]), std::abs(box.max[axis])});
   return 1e-12 * (box.diagonal() + max_abs);

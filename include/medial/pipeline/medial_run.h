@@ -20,6 +20,10 @@
 
 namespace medial {
 
+namespace detail {
+struct LazyQuery;
+}
+
 // The library's version, "MAJOR.MINOR.PATCH".
 const char* version();
 
@@ -44,7 +48,11 @@ struct MedialRunOptions {
 struct MedialRun {
   std::shared_ptr<const LoadedMesh> loaded;
   ModelFrame frame;  // the coordinates stages 1-3 ran in; `result` is mapped back to model units
-  std::unique_ptr<DistanceQuery> query;  // on the model-unit mesh, for the later stages
+  // The DistanceQuery of the model-unit mesh, for the later stages (curvature, the union of
+  // spheres): built on the first call, so that a run that only wants points never builds a
+  // second BVH (0.9 s on 2 threads at 1.3 M triangles). Thread-safe.
+  const DistanceQuery& query() const;
+  double query_s() const;  // seconds query() took to build; 0 until it is called
   MedialPointsOptions options;  // as given, model units
   MedialPointsResult result;    // result.points segmented into sheets, model units
   SheetSummary sheets;
@@ -54,6 +62,8 @@ struct MedialRun {
   MemoryEstimate memory;     // estimated before the BVH
   int64_t memory_limit = 0;  // bytes (0: unknown, not checked)
   std::vector<std::string> warnings;  // the empty result's explanation, with allow_empty
+
+  std::shared_ptr<detail::LazyQuery> lazy_query_;  // set by run_medial
 };
 
 // Runs stages 1-3 (see the header comment) in the caller's TBB arena. `progress` is called
@@ -64,7 +74,8 @@ MedialRun run_medial(std::shared_ptr<const LoadedMesh> loaded, const MedialRunOp
                      const ProgressCallback& progress = {});
 
 // The JSON report of the run (docs/file-formats.md, "Run report"): medial_version, command, mesh, input,
-// parameters, octree, points, sheets, memory, times_s (read .. sheets), queries. `mesh_path`
+// parameters, octree, points, sheets, memory, times_s (read .. sheets; bvh includes query()'s
+// build when it has been called), queries. `mesh_path`
 // and `command` label it.
 std::string medial_report_json(const MedialRun& run, const MedialRunOptions& options, const std::string& mesh_path,
                                const std::string& command);

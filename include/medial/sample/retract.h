@@ -19,6 +19,7 @@ double foot_point_tolerance(const DistanceQuery& query);
 // point. The test flips slack / (2 sin^2 theta) past a sheet of object angle theta, which
 // find_medial_points() requires to be below epsilon / 100.
 double retract_slack(const DistanceQuery& query);
+double retract_slack(const BoundingBox& box);  // the same, from the mesh's bounding box
 
 // Whether q is past the medial surface as seen from p, by RETRACT's own test:
 // D(q) < |q - B(p)| - slack.
