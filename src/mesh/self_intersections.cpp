@@ -1,10 +1,12 @@
 #include "medial/mesh/self_intersections.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 
 #include <algorithm>
+#include <cstdint>
 
 #include "medial/mesh/shell_nesting.h"
 #include "util/exact_predicates.h"
@@ -51,7 +53,9 @@ class Bvh {
  public:
   Bvh(std::vector<Box> boxes, std::vector<int32_t> prims) : boxes_(std::move(boxes)), prims_(std::move(prims)) {
     centroid_.resize(boxes_.size());
-    for (size_t t = 0; t < boxes_.size(); ++t) centroid_[t] = (boxes_[t].lo + boxes_[t].hi) * 0.5;
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, boxes_.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t t = r.begin(); t != r.end(); ++t) centroid_[t] = (boxes_[t].lo + boxes_[t].hi) * 0.5;
+    });
     const auto n = static_cast<int32_t>(prims_.size());
     if (n == 0) return;
     nodes_.resize(static_cast<size_t>(subtree_nodes(n)));
@@ -130,20 +134,28 @@ SelfIntersections find_self_intersections(const TriangleMesh& mesh, const SelfIn
   // Which triangles take part: valid indices, three distinct ones, finite corners, and
   // corners not exactly collinear (a segment has no proper "shared edge" geometry; the
   // validation reports those as degenerate).
+  // The exact collinearity test is most of this loop: in parallel, then the tested
+  // triangles in index order.
   std::vector<Box> boxes(nf);
+  std::vector<uint8_t> tested_triangle(nf, 0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, nf, 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t t = r.begin(); t != r.end(); ++t) {
+      const auto& tri = mesh.triangles[t];
+      const bool in_range = std::all_of(tri.begin(), tri.end(), [nv](int32_t v) { return v >= 0 && v < nv; });
+      if (!in_range || tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]) continue;
+      const Vec3& a = mesh.vertices[static_cast<size_t>(tri[0])];
+      const Vec3& b = mesh.vertices[static_cast<size_t>(tri[1])];
+      const Vec3& c = mesh.vertices[static_cast<size_t>(tri[2])];
+      if (!is_finite(a) || !is_finite(b) || !is_finite(c) || detail::collinear(a, b, c)) continue;
+      Box& box = boxes[t];
+      for (const Vec3* p : {&a, &b, &c}) box.extend(Box{*p, *p});
+      tested_triangle[t] = 1;
+    }
+  });
   std::vector<int32_t> prims;
   prims.reserve(nf);
   for (size_t t = 0; t < nf; ++t) {
-    const auto& tri = mesh.triangles[t];
-    const bool in_range = std::all_of(tri.begin(), tri.end(), [nv](int32_t v) { return v >= 0 && v < nv; });
-    if (!in_range || tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]) continue;
-    const Vec3& a = mesh.vertices[static_cast<size_t>(tri[0])];
-    const Vec3& b = mesh.vertices[static_cast<size_t>(tri[1])];
-    const Vec3& c = mesh.vertices[static_cast<size_t>(tri[2])];
-    if (!is_finite(a) || !is_finite(b) || !is_finite(c) || detail::collinear(a, b, c)) continue;
-    Box& box = boxes[t];
-    for (const Vec3* p : {&a, &b, &c}) box.extend(Box{*p, *p});
-    prims.push_back(static_cast<int32_t>(t));
+    if (tested_triangle[t]) prims.push_back(static_cast<int32_t>(t));
   }
   out.untested_triangles = static_cast<int64_t>(nf - prims.size());
   const Bvh bvh(std::move(boxes), std::move(prims));
