@@ -77,6 +77,34 @@ int64_t tiles_of(int32_t edge) {
   return n * n * n;
 }
 
+enum class Verdict { Outside, Inside, Split };
+
+// The cube test of the file comment for the cube of edge `edge` at `o` over the balls `in`;
+// on Split, `out` gets the balls its voxels need. `phi` is scratch.
+Verdict test_cube(const Shared& s, const Cell& o, int32_t edge, const std::vector<int32_t>& in,
+                  std::vector<double>& phi, std::vector<int32_t>& out) {
+  const double half = 0.5 * static_cast<double>(edge - 1);
+  const double qx = o[0] + half, qy = o[1] + half, qz = o[2] + half;
+  const double e = half * 2.0 * kHalfSqrt3;
+  phi.resize(in.size());
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < in.size(); ++i) {
+    const Ball& b = s.balls[static_cast<size_t>(in[i])];
+    const double dx = qx - b.x, dy = qy - b.y, dz = qz - b.z;
+    phi[i] = std::sqrt(dx * dx + dy * dy + dz * dz) - b.R;
+    best = std::min(best, phi[i]);
+  }
+  if (best - e >= s.w + s.tol) return Verdict::Outside;
+  if (best + e <= -s.w - s.tol) return Verdict::Inside;
+  out.clear();
+  const double keep_below = best + 2.0 * e + s.tol;
+  const double reach = s.w + e + s.tol;
+  for (size_t i = 0; i < in.size(); ++i) {
+    if (phi[i] <= keep_below && phi[i] < reach) out.push_back(in[i]);
+  }
+  return Verdict::Split;
+}
+
 // Refines one cube depth-first, with one candidate list per depth.
 class CubeRefiner {
  public:
@@ -85,29 +113,12 @@ class CubeRefiner {
 
   void refine(const Cell& o, int32_t edge, const std::vector<int32_t>& in, int depth) {
     if (s_.too_many.load(std::memory_order_relaxed)) return;
-    const double half = 0.5 * static_cast<double>(edge - 1);
-    const double qx = o[0] + half, qy = o[1] + half, qz = o[2] + half;
-    const double e = half * 2.0 * kHalfSqrt3;
-    std::vector<double>& phi = phi_[static_cast<size_t>(depth)];
-    phi.resize(in.size());
-    double best = std::numeric_limits<double>::infinity();
-    for (size_t i = 0; i < in.size(); ++i) {
-      const Ball& b = s_.balls[static_cast<size_t>(in[i])];
-      const double dx = qx - b.x, dy = qy - b.y, dz = qz - b.z;
-      phi[i] = std::sqrt(dx * dx + dy * dy + dz * dz) - b.R;
-      best = std::min(best, phi[i]);
-    }
-    if (best - e >= s_.w + s_.tol) return;  // outside: +background, nothing to write
-    if (best + e <= -s_.w - s_.tol) {
+    std::vector<int32_t>& out = lists_[static_cast<size_t>(depth)];
+    const Verdict verdict = test_cube(s_, o, edge, in, phi_[static_cast<size_t>(depth)], out);
+    if (verdict == Verdict::Outside) return;  // +background: nothing to write
+    if (verdict == Verdict::Inside) {
       mark_inside(o, edge);
       return;
-    }
-    std::vector<int32_t>& out = lists_[static_cast<size_t>(depth)];
-    out.clear();
-    const double keep_below = best + 2.0 * e + s_.tol;
-    const double reach = s_.w + e + s_.tol;
-    for (size_t i = 0; i < in.size(); ++i) {
-      if (phi[i] <= keep_below && phi[i] < reach) out.push_back(in[i]);
     }
     if (edge == 2) {
       for (int32_t x = 0; x < 2; ++x) {
@@ -227,36 +238,18 @@ void refine_task(Shared& s, tbb::task_group& group, const Cell& o, int32_t edge,
     report(edge);
     return;
   }
-  // The same cube test as CubeRefiner::refine, without writing: children go to tasks.
-  const double half = 0.5 * static_cast<double>(edge - 1);
-  const double qx = o[0] + half, qy = o[1] + half, qz = o[2] + half;
-  const double e = half * 2.0 * kHalfSqrt3;
-  std::vector<double> phi(in.size());
-  double best = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < in.size(); ++i) {
-    const Ball& b = s.balls[static_cast<size_t>(in[i])];
-    const double dx = qx - b.x, dy = qy - b.y, dz = qz - b.z;
-    phi[i] = std::sqrt(dx * dx + dy * dy + dz * dz) - b.R;
-    best = std::min(best, phi[i]);
-  }
-  if (best - e >= s.w + s.tol) {
-    report(edge);
-    return;
-  }
-  if (best + e <= -s.w - s.tol) {
-    {
-      const std::lock_guard<std::mutex> lock(s.mutex);
-      s.inside_out.push_back({o, edge});
-    }
-    s.count_tiles(tiles_of(edge));
-    report(edge);
-    return;
-  }
+  // The same cube test as CubeRefiner::refine; the children go to tasks.
+  std::vector<double> phi;
   std::vector<int32_t> out;
-  const double keep_below = best + 2.0 * e + s.tol;
-  const double reach = s.w + e + s.tol;
-  for (size_t i = 0; i < in.size(); ++i) {
-    if (phi[i] <= keep_below && phi[i] < reach) out.push_back(in[i]);
+  const Verdict verdict = test_cube(s, o, edge, in, phi, out);
+  if (verdict == Verdict::Inside) {
+    const std::lock_guard<std::mutex> lock(s.mutex);
+    s.inside_out.push_back({o, edge});
+  }
+  if (verdict == Verdict::Inside) s.count_tiles(tiles_of(edge));
+  if (verdict != Verdict::Split) {
+    report(edge);
+    return;
   }
   const int32_t h = edge / 2;
   for (int32_t x = 0; x < 2; ++x) {
@@ -321,7 +314,13 @@ BallUnionBand ball_union_band(const std::vector<Sphere>& balls, const BallUnionB
   int32_t edge = kTaskEdge;
   for (int a = 0; a < 3; ++a) origin[static_cast<size_t>(a)] = floor_to(std::floor(lo[a]), 128);
   for (int a = 0; a < 3; ++a) {
-    while (static_cast<double>(origin[static_cast<size_t>(a)]) + edge <= std::ceil(hi[a])) edge *= 2;
+    while (static_cast<double>(origin[static_cast<size_t>(a)]) + edge <= std::ceil(hi[a])) {
+      if (edge >= (int32_t{1} << 30)) {
+        throw InvalidInputError("the union's balls span more than 2^30 voxels at voxel size " + std::to_string(s.dx) +
+                                "; use a coarser union grid");
+      }
+      edge *= 2;
+    }
   }
   const int64_t per_side = edge / kTaskEdge;
   s.blocks_total = per_side * per_side * per_side;
