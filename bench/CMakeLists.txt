@@ -1,8 +1,9 @@
 # Benchmarks print tables; they are never run as tests. See bench/README.md.
 
-# Google Benchmark microbenchmarks of DistanceQuery and RETRACT (ns per call).
+# Google Benchmark microbenchmarks of DistanceQuery and RETRACT (ns per call), and of the
+# union's band (ms per union).
 find_package(benchmark REQUIRED)
-add_executable(medial_microbench bench_distance_query.cpp bench_retract.cpp)
+add_executable(medial_microbench bench_distance_query.cpp bench_retract.cpp bench_ball_union_band.cpp)
 target_link_libraries(medial_microbench PRIVATE medial::medial benchmark::benchmark
                       benchmark::benchmark_main TBB::tbb)
 # The pipeline's private constants (src/detect/candidate_cap.h), so the bench uses the same cap.
