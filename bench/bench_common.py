@@ -1,8 +1,13 @@
-"""What the bench scripts share: the machine they ran on, the source revision, timed runs."""
+"""What the bench scripts share: the machine they ran on, the source revision, timed runs, the
+shared meshes that need --allow-self-intersections."""
 import os
 import platform
 import subprocess
 import time
+
+# Shared meshes (by stem) that intersect themselves and are accepted with
+# --allow-self-intersections: venus's 44 triangle pairs are local folds (docs/validation.md).
+SELF_INTERSECTING = {"venus"}
 
 
 def machine_description():

@@ -32,12 +32,11 @@ import tempfile
 import time
 from pathlib import Path
 
+from bench_common import SELF_INTERSECTING
+
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared" / "data" / "meshes"
 TABLE1 = ["three_hole_torus", "pear", "max_planck_head", "venus"]
-# The shared venus intersects itself in 44 triangle pairs (docs/validation.md): accepted, as
-# bench/table1.py accepts it.
-SELF_INTERSECTING = {"venus"}
 # Keys of a report that differ from run to run by nature, not by what was computed.
 VOLATILE = {"times_s", "peak_memory_bytes", "available_memory_bytes", "version", "elapsed_s",
             "wall_s", "seconds", "date", "threads_used", "command_line", "output", "outputs",

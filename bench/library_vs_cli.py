@@ -26,13 +26,11 @@ import subprocess
 import sys
 import tempfile
 
-from bench_common import machine_description, source_revision
+from bench_common import SELF_INTERSECTING, machine_description, source_revision
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 MODELS = ["three_hole_torus.off", "pear.obj", "max_planck_head.obj", "venus.off"]
-# Venus's scan has local folds (docs/validation.md).
-SELF_INTERSECTING = {"venus.off"}
 
 LIBRARY_RUN = """
 import sys, time
@@ -45,11 +43,15 @@ for _ in range(2):
 """
 
 
+def stem(mesh):
+    return os.path.splitext(os.path.basename(mesh))[0]
+
+
 def cli_seconds(medial, mesh, args, work, untuned):
     report = os.path.join(work, "r.json")
     cmd = [medial, "points", mesh, "-o", os.path.join(work, "p.ply"), "--resolution", str(args.resolution),
            "--threads", str(args.threads), "--report", report, "-q"]
-    if os.path.basename(mesh) in SELF_INTERSECTING:
+    if stem(mesh) in SELF_INTERSECTING:
         cmd.append("--allow-self-intersections")
     env = dict(os.environ)
     if untuned:
@@ -63,7 +65,7 @@ def cli_seconds(medial, mesh, args, work, untuned):
 def library_seconds(mesh, args):
     env = dict(os.environ)
     env["PYTHONPATH"] = os.path.abspath(args.python_path) + os.pathsep + env.get("PYTHONPATH", "")
-    allow = "1" if os.path.basename(mesh) in SELF_INTERSECTING else "0"
+    allow = "1" if stem(mesh) in SELF_INTERSECTING else "0"
     out = subprocess.run([args.python, "-c", LIBRARY_RUN, mesh, str(args.resolution), str(args.threads), allow],
                          check=True, env=env, capture_output=True, text=True).stdout.split()
     return float(out[0]), float(out[2]), int(out[1])

@@ -32,7 +32,7 @@ import tempfile
 
 import numpy as np
 
-from bench_common import machine_description, run_timed, source_revision
+from bench_common import SELF_INTERSECTING, machine_description, run_timed, source_revision
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -227,7 +227,7 @@ def main():
             if tess is None:
                 print(f"{shape}: skipped ({args.meshes} has no source mesh)")
                 continue
-            extra = ["--allow-self-intersections"] if shape == "venus" else []
+            extra = ["--allow-self-intersections"] if shape in SELF_INTERSECTING else []
             shape_rows = []
             for label, path, triangles in tess:
                 walls, calibs, peak, report = [], [], 0, None

@@ -32,7 +32,7 @@ constexpr int32_t kLeafEdge = 8;
 // Cubes at least this large are refined as separate tasks; progress counts them.
 constexpr int32_t kTaskEdge = 32;
 constexpr int kDepths = 5;  // 32, 16, 8, 4 and 2 voxels
-const double kHalfSqrt3 = 0.5 * std::sqrt(3.0);
+const double kSqrt3 = std::sqrt(3.0);
 
 struct Ball {
   double x, y, z;  // P_n, voxel units
@@ -51,7 +51,9 @@ struct Shared {
   double w = 0.0;    // half width, voxels
   double tol = 0.0;  // slack of the cube tests, voxels
   int64_t max_leaves = 0;
+  int64_t max_tiles = 0;
   std::atomic<int64_t> leaves{0};
+  std::atomic<int64_t> tiles{0};
   std::atomic<bool> too_many{false};
   std::atomic<int64_t> blocks_done{0};
   int64_t blocks_total = 0;
@@ -59,9 +61,6 @@ struct Shared {
   std::mutex mutex;  // guards the two outputs below
   std::vector<BandLeaf> leaves_out;
   std::vector<InsideCube> inside_out;
-
-  std::atomic<int64_t> tiles{0};
-  int64_t max_tiles = 0;
 
   void count_leaf() {
     if (leaves.fetch_add(1, std::memory_order_relaxed) + 1 > max_leaves) too_many = true;
@@ -85,7 +84,7 @@ Verdict test_cube(const Shared& s, const Cell& o, int32_t edge, const std::vecto
                   std::vector<double>& phi, std::vector<int32_t>& out) {
   const double half = 0.5 * static_cast<double>(edge - 1);
   const double qx = o[0] + half, qy = o[1] + half, qz = o[2] + half;
-  const double e = half * 2.0 * kHalfSqrt3;
+  const double e = half * kSqrt3;
   phi.resize(in.size());
   double best = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < in.size(); ++i) {
@@ -243,10 +242,12 @@ void refine_task(Shared& s, tbb::task_group& group, const Cell& o, int32_t edge,
   std::vector<int32_t> out;
   const Verdict verdict = test_cube(s, o, edge, in, phi, out);
   if (verdict == Verdict::Inside) {
-    const std::lock_guard<std::mutex> lock(s.mutex);
-    s.inside_out.push_back({o, edge});
+    {
+      const std::lock_guard<std::mutex> lock(s.mutex);
+      s.inside_out.push_back({o, edge});
+    }
+    s.count_tiles(tiles_of(edge));
   }
-  if (verdict == Verdict::Inside) s.count_tiles(tiles_of(edge));
   if (verdict != Verdict::Split) {
     report(edge);
     return;
@@ -283,7 +284,7 @@ BallUnionBand ball_union_band(const std::vector<Sphere>& balls, const BallUnionB
   const double inv_dx = 1.0 / s.dx;
   s.balls.reserve(balls.size());
   double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  double extent = 0.0;
+  double extent = 0.0, largest = 0.0;
   for (const Sphere& ball : balls) {
     Ball b{ball.center.x * inv_dx, ball.center.y * inv_dx, ball.center.z * inv_dx, inv_dx * ball.radius, 0.0, 0.0};
     const double reach = b.R + s.w;
@@ -291,6 +292,7 @@ BallUnionBand ball_union_band(const std::vector<Sphere>& balls, const BallUnionB
     const double core = std::max(0.0, b.R - s.w);
     b.min2 = core * core;
     s.balls.push_back(b);
+    largest = std::max(largest, b.R);
     const double p[3] = {b.x, b.y, b.z};
     for (int a = 0; a < 3; ++a) {
       lo[a] = std::min(lo[a], p[a] - reach);
@@ -302,8 +304,6 @@ BallUnionBand ball_union_band(const std::vector<Sphere>& balls, const BallUnionB
   // its boundary's area is at least twice that ball's shadow, 2 pi R^2 (every line through
   // the shadow crosses the boundary twice), and its band of half width w at least 2 w times
   // that. Runs near the limit are left to the leaf counter.
-  double largest = 0.0;
-  for (const Ball& b : s.balls) largest = std::max(largest, b.R);
   const double band_leaves_at_least = 2.0 * 3.141592653589793 * largest * largest * 2.0 * s.w / 512.0;
   if (band_leaves_at_least > 4.0 * static_cast<double>(s.max_leaves)) s.too_many = true;
   // Rounding in |q - P| - R is about 1e-16 of the coordinates; this is far above it.

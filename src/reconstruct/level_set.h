@@ -16,9 +16,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
-#include <vector>
-
 #include <string>
+#include <vector>
 
 #include "medial/mesh/triangle_mesh.h"
 #include "medial/reconstruct/sphere_union.h"

@@ -125,7 +125,7 @@ std::vector<Run> union_runs(const CoverageGrid& grid, const MedialPoints& points
       const int64_t row_id = k * grid.ny + j;
       int64_t start = -1;  // first cell of the open run
       for (int64_t w = 0; w < words; ++w) {
-        uint64_t word = row[w];
+        const uint64_t word = row[w];
         int64_t at = 0;  // bits of this word already read
         while (at < 64) {
           if (start < 0) {
