@@ -44,7 +44,7 @@ struct TriangleBvhBuilder {
   TriangleBvh& bvh;
   const TriangleMesh& mesh;
   std::vector<int32_t>& order;      // triangles, permuted into leaf order
-  std::vector<double> centroid;     // 3 per triangle
+  std::vector<double, UninitializedAllocator<double>> centroid;  // 3 per triangle, written in parallel
 
   const Vec3& corner(int32_t t, size_t v) const {
     return mesh.vertices[static_cast<size_t>(mesh.triangles[static_cast<size_t>(t)][v])];
@@ -187,7 +187,7 @@ TriangleBvh::TriangleBvh(const TriangleMesh& mesh, const std::vector<Vec3>& plan
   if (n == 0) return;
   std::vector<int32_t> order(n);
   std::iota(order.begin(), order.end(), 0);
-  TriangleBvhBuilder builder{*this, mesh, order, std::vector<double>(3 * n)};
+  TriangleBvhBuilder builder{*this, mesh, order, std::vector<double, UninitializedAllocator<double>>(3 * n)};
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t t = r.begin(); t != r.end(); ++t) {
       const auto ti = static_cast<int32_t>(t);
