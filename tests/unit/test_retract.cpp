@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "medial/distance/distance_query.h"
 #include "medial/sample/retract.h"
@@ -51,6 +53,94 @@ TEST(Retract, BracketsTheFirstMedialPointOfTheRay) {
     }
   }
   EXPECT_GT(tested, 3000);
+}
+
+
+// Random inside points of `mesh` whose ray along grad D, `reach` long, ends past the medial
+// surface: the pairs (p, q) RETRACT is given.
+struct RayPair {
+  Vec3 p, q;
+  ClosestPoint cp, cq;
+};
+std::vector<RayPair> past_pairs(const DistanceQuery& query, const Vec3& half, double reach, int count, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double slack = retract_slack(query);
+  std::vector<RayPair> pairs;
+  for (int i = 0; i < 50 * count && static_cast<int>(pairs.size()) < count; ++i) {
+    RayPair r;
+    r.p = {half.x * u(rng), half.y * u(rng), half.z * u(rng)};
+    r.cp = query.closest_point(r.p);
+    if (!r.cp.inside || !(r.cp.distance > 0.0)) continue;
+    r.q = r.p + reach * (r.p - r.cp.point) / r.cp.distance;
+    r.cq = query.closest_point(r.q);
+    if (r.cq.inside && past_medial_surface(r.cq, r.q, r.cp, slack)) pairs.push_back(r);
+  }
+  return pairs;
+}
+
+bool same_bits(const Vec3& a, const Vec3& b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
+
+// The replayed bisection (docs/retract.md, "Replayed bisection") returns the plain
+// bisection's bracket bit for bit: on flat faces, on a reflex edge (the L's; its feet on
+// the edge exercise predicted_cut()'s line), on a curved faceted surface (where the
+// prediction often misses, and the replay gallops or falls back), for rays as short as the
+// samplers' and ten times longer, and for two tolerances. It must use fewer emptiness tests
+// than the plain bisection everywhere, and where the far side is one flat feature (short
+// rays in the box and the L) predict the cut exactly: about the two ends' tests only.
+TEST(Retract, ReplayedBisectionEqualsThePlainOne) {
+  struct Case {
+    const char* name;
+    TriangleMesh mesh;
+    Vec3 half;
+    bool flat;  // every face is planar, and larger than a short ray
+  };
+  const std::vector<Case> cases = {
+      {"box", make_box({1.0, 0.7, 0.4}, 4), {1.0, 0.7, 0.4}, true},
+      {"L", make_non_convex_solid(1.0, 0.4, 0.6, 3), {1.0, 1.0, 0.6}, true},
+      {"ellipsoid", make_ellipsoid(1.0, 0.75, 0.5, 4), {1.0, 0.75, 0.5}, false},
+  };
+  int edge_feet = 0;
+  for (const Case& c : cases) {
+    const DistanceQuery query(c.mesh);
+    const double tau = foot_point_tolerance(query);
+    const double slack = retract_slack(query);
+    for (const double reach : {0.02, 0.2}) {
+      const std::vector<RayPair> pairs = past_pairs(query, c.half, reach, 400, 5);
+      ASSERT_GT(pairs.size(), 300u) << c.name;
+      for (const double eps : {1e-2 * reach, 1e-4 * reach}) {
+        SCOPED_TRACE(std::string(c.name) + " reach " + std::to_string(reach) + " eps " + std::to_string(eps));
+        const DistanceQuery replayed = query.counting_copy();
+        const DistanceQuery plain = query.counting_copy();
+        size_t predicted_exactly = 0;
+        for (const RayPair& r : pairs) {
+          const RetractResult a = retract(replayed, r.p, r.cp, r.q, r.cq, eps, tau, slack);
+          const RetractResult b = retract_by_bisection(plain, r.p, r.cp, r.q, r.cq, eps, tau, slack);
+          ASSERT_TRUE(same_bits(a.point, b.point));
+          ASSERT_TRUE(same_bits(a.far_point, b.far_point));
+          ASSERT_TRUE(same_bits(a.near_foot.point, b.near_foot.point));
+          ASSERT_TRUE(same_bits(a.far_foot.point, b.far_foot.point));
+          ASSERT_EQ(a.iterations, b.iterations);
+          // The prediction inside the final bracket: the replay's first guess held.
+          const double t = predicted_cut(c.mesh, r.p, r.cp, r.q, r.cq);
+          const Vec3 g = (r.q - r.p) / distance(r.p, r.q);
+          if (dot(a.point - r.p, g) <= t && t <= dot(a.far_point - r.p, g)) {
+            ++predicted_exactly;
+            if (r.cq.feature == Feature::Edge) ++edge_feet;
+          }
+        }
+        const auto n = static_cast<double>(pairs.size());
+        const double replay_tests = static_cast<double>(replayed.counts().emptiness_bvh) / n;
+        const double plain_tests = static_cast<double>(plain.counts().emptiness_bvh) / n;
+        EXPECT_LT(replay_tests, 0.8 * plain_tests);
+        if (c.flat && reach < 0.1) {
+          EXPECT_GE(static_cast<double>(predicted_exactly), 0.99 * n);
+          EXPECT_LE(replay_tests, 2.1);
+        }
+      }
+    }
+  }
+  EXPECT_GT(edge_feet, 10) << edge_feet;
 }
 
 }  // namespace

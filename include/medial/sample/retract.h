@@ -41,10 +41,27 @@ struct RetractResult {
 // Every returned point is therefore within `tolerance` of the medial surface along
 // the ray. Each step is an early-exit emptiness test ("is a triangle closer than
 // B(p)?"), not a closest-point query; the two ends get one full query each.
+// The halvings are first replayed from predicted_cut() and only the final bracket's two
+// ends tested (docs/retract.md, "Replayed bisection"); where a test disagrees, the plain
+// bisection runs. The result is retract_by_bisection()'s, bit for bit.
 // Closest points are taken over `candidates` when given (they must contain the closest
 // triangle of every point of the segment), otherwise over the whole mesh.
 RetractResult retract(const DistanceQuery& query, const Vec3& p, const ClosestPoint& p_foot,
                       const Vec3& q, const ClosestPoint& q_foot, double tolerance,
                       double foot_tolerance, double slack, const CandidateSet* candidates = nullptr);
+
+// RETRACT's plain bisection, one emptiness test per halving: the reference retract() is
+// tested against, and the bench's baseline.
+RetractResult retract_by_bisection(const DistanceQuery& query, const Vec3& p, const ClosestPoint& p_foot,
+                                   const Vec3& q, const ClosestPoint& q_foot, double tolerance,
+                                   double foot_tolerance, double slack, const CandidateSet* candidates = nullptr);
+
+// Where on [p, q] (as the distance t from p) the cut point lies if the far side near it is
+// q's foot feature: its face's plane, its edge's line or its vertex, solving
+// D(p) + t = d(p + t g, feature). NaN when that has no solution in (0, |q - p|). Exact
+// when the cut point's far foot lies on that feature, as on a mesh whose triangles are
+// larger than a voxel; a guess elsewhere.
+double predicted_cut(const TriangleMesh& mesh, const Vec3& p, const ClosestPoint& p_foot, const Vec3& q,
+                     const ClosestPoint& q_foot);
 
 }  // namespace medial
