@@ -152,6 +152,63 @@ inline double key_distance(RangeKey key) {
 }
 inline int32_t key_triangle(RangeKey key) { return static_cast<int32_t>(static_cast<uint32_t>(key)); }
 
+// Scratch of the range queries, one per thread (a single thread_local: each costs a TLS
+// lookup in a shared library).
+struct RangeScratch {
+  std::vector<RangeKey> found;
+  std::vector<RangeKey> sorted;
+  std::vector<uint32_t> bucket_of;
+  std::vector<uint32_t> begin;
+  std::vector<uint32_t> next;
+};
+
+// Sorts a range query's keys ascending, as std::sort would (equal keys are equal values):
+// a counting sort into n buckets of equal width over [lo, hi], the keys' distance range,
+// then each bucket sorted on its own. A list's distances spread over a few rho, about one
+// key a bucket, so this is linear where introsort's branchy n log n took 10 % of venus's run.
+// A bucket is a range of distances and the bucket of a distance never decreases as it grows,
+// so no key need leave its bucket.
+void sort_range_keys(RangeScratch& scratch, double lo, double hi) {
+  std::vector<RangeKey>& keys = scratch.found;
+  const size_t n = keys.size();
+  if (n < 32 || !(hi > lo)) {
+    std::sort(keys.begin(), keys.end());
+    return;
+  }
+  std::vector<RangeKey>& sorted = scratch.sorted;
+  std::vector<uint32_t>& bucket_of = scratch.bucket_of;
+  std::vector<uint32_t>& begin = scratch.begin;
+  const double scale = static_cast<double>(n) / (hi - lo);
+  bucket_of.resize(n);
+  begin.assign(n + 1, 0);
+  for (size_t k = 0; k < n; ++k) {
+    // (d - lo) * scale rounds monotonically in d; the cast truncates; hi itself is clamped.
+    const auto b = std::min(static_cast<size_t>((key_distance(keys[k]) - lo) * scale), n - 1);
+    bucket_of[k] = static_cast<uint32_t>(b);
+    ++begin[b + 1];
+  }
+  for (size_t b = 0; b < n; ++b) begin[b + 1] += begin[b];
+  sorted.resize(n);
+  std::vector<uint32_t>& next = scratch.next;
+  next.assign(begin.begin(), begin.end() - 1);
+  for (size_t k = 0; k < n; ++k) sorted[next[bucket_of[k]]++] = keys[k];
+  for (size_t b = 0; b < n; ++b) {
+    const size_t first = begin[b];
+    const size_t last = begin[b + 1];
+    if (last - first <= 16) {
+      for (size_t i = first + 1; i < last; ++i) {
+        const RangeKey v = sorted[i];
+        size_t j = i;
+        for (; j > first && sorted[j - 1] > v; --j) sorted[j] = sorted[j - 1];
+        sorted[j] = v;
+      }
+    } else {
+      std::sort(sorted.begin() + static_cast<std::ptrdiff_t>(first), sorted.begin() + static_cast<std::ptrdiff_t>(last));
+    }
+  }
+  keys.swap(sorted);
+}
+
 // One candidates() range query: the test every reported triangle must pass
 // (detail::RangeTest: the radius, then the witness: triangle T at distance d from c may
 // hold B(q) for some |q - c| <= delta only if, with s = B(c), |c - y|^2 - |c - s|^2 <=
@@ -516,7 +573,8 @@ bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
   out.triangles.clear();
   out.distances.clear();
   out.lanes.clear();
-  thread_local std::vector<RangeKey> found;  // scratch: no allocation per list
+  thread_local RangeScratch scratch;  // no allocation per list
+  std::vector<RangeKey>& found = scratch.found;
   found.clear();
   // Padded so that points a few ulps outside the ball still find their triangle.
   const double padded = radius + m.cull_margin;
@@ -524,6 +582,8 @@ bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
   // The exact BVH's leaf groups are tested whole: its last group repeats a triangle, and
   // the duplicates go below.
   bool overflow = false;
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = 0.0;
   m.exact_bvh.for_each_group_within(c, search.test, [&](size_t g) {
     if (overflow) return;
     double d[detail::kLanes];
@@ -533,11 +593,13 @@ bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
     for (size_t k = 0; k < detail::kLanes; ++k) {
       if (!pass[k]) continue;
       found.push_back(range_key(d[k], tri[k]));
+      lo = std::min(lo, d[k]);
+      hi = std::max(hi, d[k]);
       overflow = found.size() > search.max_count + detail::kLanes;
     }
   });
   if (overflow) return false;
-  std::sort(found.begin(), found.end());
+  sort_range_keys(scratch, lo, hi);
   found.erase(std::unique(found.begin(), found.end()), found.end());
   if (found.size() > search.max_count) return false;
   const size_t count = found.size();

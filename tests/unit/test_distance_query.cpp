@@ -121,6 +121,55 @@ TEST(DistanceQuery, ClosestPointOnRebuildsTheClosestPointBitForBit) {
   }
 }
 
+// A candidate list is every triangle within its radius, in ascending (distance, index):
+// the order the scans' early exit and the prunes' prefixes rely on. Lists from a few
+// triangles to the whole mesh, including the icosphere's centre, where all 1,280 triangles
+// lie within rounding of one distance (the sort's buckets then hold many keys each), and
+// ties of bit-equal distances (the box's centre, the triangles around a nearest vertex).
+TEST(DistanceQuery, CandidateListsHoldEveryTriangleInTheBallNearestFirst) {
+  for (const Shape& shape : shapes()) {
+    const DistanceQuery query(shape.mesh);
+    std::vector<Vec3> centres = random_points(query.bbox(), 60, 23);
+    centres.push_back(query.bbox().center());
+    centres.push_back(shape.mesh.vertices[0] * 0.9);
+    CandidateSet set;
+    size_t long_lists = 0;
+    for (const Vec3& c : centres) {
+      const ClosestPoint cc = query.closest_point(c);
+      for (const double reach : {0.02, 0.2, 5.0}) {
+        const double radius = cc.distance + reach * query.bbox().longest_side();
+        ASSERT_TRUE(query.candidates(c, radius, 1000000, set));
+        std::vector<std::pair<double, int32_t>> listed;
+        for (size_t k = 0; k < set.size(); ++k) listed.emplace_back(set.distances[k], set.triangles[k]);
+        ASSERT_TRUE(std::adjacent_find(listed.begin(), listed.end(), [](const auto& a, const auto& b) {
+                      return !(a < b);
+                    }) == listed.end())
+            << shape.name << ": not strictly ascending (distance, index)";
+        // Brute force: each triangle's exact distance, inside the radius (the list pads it
+        // by a rounding margin, so only triangles clearly outside may be missing).
+        size_t inside = 0;
+        for (size_t t = 0; t < shape.mesh.triangles.size(); ++t) {
+          const auto& tri = shape.mesh.triangles[t];
+          const TrianglePoint tp = closest_point_on_triangle(c, shape.mesh.vertices[static_cast<size_t>(tri[0])],
+                                                             shape.mesh.vertices[static_cast<size_t>(tri[1])],
+                                                             shape.mesh.vertices[static_cast<size_t>(tri[2])]);
+          const double d = distance(tp.point, c);
+          const bool in_list = std::binary_search(listed.begin(), listed.end(), std::make_pair(d, static_cast<int32_t>(t)));
+          if (d <= radius) {
+            ++inside;
+            ASSERT_TRUE(in_list) << shape.name << " triangle " << t;
+          } else if (d > radius * (1.0 + 1e-9)) {
+            ASSERT_FALSE(in_list) << shape.name << " triangle " << t;
+          }
+        }
+        ASSERT_GE(set.size(), inside);
+        if (set.size() >= 32) ++long_lists;
+      }
+    }
+    EXPECT_GT(long_lists, 30u) << shape.name;
+  }
+}
+
 // Candidate lists (docs/detection.md): the candidate set of a ball holds the closest triangle of each of its
 // points.
 TEST(DistanceQuery, CandidateSetsOfABallGiveExactClosestPoints) {
