@@ -104,7 +104,7 @@ RetractCase make_case(const DistanceQuery& query, const std::vector<Vec3>& media
   return rc;
 }
 
-void retract(benchmark::State& state, const std::string& name, bool use_candidates) {
+void retract(benchmark::State& state, const std::string& name, bool use_candidates, bool replayed) {
   const DistanceQuery* query = bench_query(name, state);
   if (!query) return;
   // The harness calls this several times while it sizes the run: build the pairs once.
@@ -120,12 +120,15 @@ void retract(benchmark::State& state, const std::string& name, bool use_candidat
   size_t i = 0;
   double iterations = 0.0;
   int64_t listed = 0;
+  const medial::DistanceQuery counted = query->counting_copy();  // its own query counts
   for (auto _ : state) {
     const Pair& pr = rc.pairs[i];
     const CandidateSet* cs =
         use_candidates && pr.candidate_set >= 0 ? &rc.sets[static_cast<size_t>(pr.candidate_set)] : nullptr;
     medial::RetractResult rr =
-        medial::retract(*query, pr.p, pr.p_foot, pr.q, pr.q_foot, rc.epsilon, rc.foot_tolerance, rc.slack, cs);
+        replayed ? medial::retract(counted, pr.p, pr.p_foot, pr.q, pr.q_foot, rc.epsilon, rc.foot_tolerance, rc.slack, cs)
+                 : medial::retract_by_bisection(counted, pr.p, pr.p_foot, pr.q, pr.q_foot, rc.epsilon,
+                                                rc.foot_tolerance, rc.slack, cs);
     benchmark::DoNotOptimize(rr);
     iterations += rr.iterations;
     listed += cs ? 1 : 0;
@@ -134,14 +137,23 @@ void retract(benchmark::State& state, const std::string& name, bool use_candidat
   state.SetItemsProcessed(state.iterations());
   state.counters["pairs"] = static_cast<double>(n);
   state.counters["bisections"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+  const medial::QueryCounts qc = counted.counts();
+  state.counters["emptiness_tests"] = benchmark::Counter(static_cast<double>(qc.emptiness_bvh + qc.emptiness_list),
+                                                         benchmark::Counter::kAvgIterations);
   state.counters["listed_fraction"] =
       benchmark::Counter(static_cast<double>(listed), benchmark::Counter::kAvgIterations);
 }
 
 bool register_all() {
   for (const std::string& name : bench_mesh_names()) {
-    benchmark::RegisterBenchmark(("Retract/" + name + "/bvh").c_str(), retract, name, false);
-    benchmark::RegisterBenchmark(("Retract/" + name + "/candidates").c_str(), retract, name, true);
+    // The replayed bisection (retract()) and the plain one (retract_by_bisection()), over
+    // the BVH and over the candidate set.
+    for (const bool replayed : {true, false}) {
+      const std::string kind = replayed ? "" : "_bisection";
+      benchmark::RegisterBenchmark(("Retract/" + name + "/bvh" + kind).c_str(), retract, name, false, replayed);
+      benchmark::RegisterBenchmark(("Retract/" + name + "/candidates" + kind).c_str(), retract, name, true,
+                                   replayed);
+    }
   }
   return true;
 }
