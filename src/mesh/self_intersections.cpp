@@ -4,9 +4,12 @@
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <cstdint>
+#include <utility>
+#include <vector>
 
 #include "medial/mesh/shell_nesting.h"
 #include "util/exact_predicates.h"
@@ -39,74 +42,86 @@ struct Node {
   int32_t right = -1;  // -1: leaf
 };
 
-constexpr int32_t kLeafSize = 4;
+constexpr int32_t kLeafSize = 8;
 constexpr int32_t kParallelBuild = 1 << 13;
+constexpr int32_t kParallelJoin = 1 << 12;
 
-// Nodes of a subtree over n prims with median splits: fixed by n, so subtrees built in
+// Nodes of a subtree over n prims split in halves: fixed by n, so subtrees built in
 // parallel write to precomputed, disjoint node ranges.
 int32_t subtree_nodes(int32_t n) {
   if (n <= kLeafSize) return 1;
   return 1 + subtree_nodes(n / 2) + subtree_nodes(n - n / 2);
 }
 
+// 21 bits of each coordinate interleaved: the Morton code of a point of the unit cube.
+uint64_t spread_bits(uint64_t x) {
+  x &= 0x1fffff;
+  x = (x | x << 32) & 0x1f00000000ffffULL;
+  x = (x | x << 16) & 0x1f0000ff0000ffULL;
+  x = (x | x << 8) & 0x100f00f00f00f00fULL;
+  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+  x = (x | x << 2) & 0x1249249249249249ULL;
+  return x;
+}
+
+// The broad phase: a bounding-volume hierarchy over the triangles' boxes, its prims in the
+// Morton order of their boxes' centres and each node's range split in halves (a linear BVH:
+// one parallel sort, then boxes bottom-up), joined with itself. Which tree it is changes no
+// result: every pair of overlapping boxes is visited once, whatever the tree.
 class Bvh {
  public:
   Bvh(std::vector<Box> boxes, std::vector<int32_t> prims) : boxes_(std::move(boxes)), prims_(std::move(prims)) {
-    centroid_.resize(boxes_.size());
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, boxes_.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
-      for (size_t t = r.begin(); t != r.end(); ++t) centroid_[t] = (boxes_[t].lo + boxes_[t].hi) * 0.5;
-    });
     const auto n = static_cast<int32_t>(prims_.size());
     if (n == 0) return;
+    sort_by_morton_code();
     nodes_.resize(static_cast<size_t>(subtree_nodes(n)));
     build(0, 0, n);
   }
 
-  // Calls visit(j) for every prim j whose box overlaps `query`.
+  // Calls visit(s, t) once for every pair of prims s != t whose boxes overlap, on
+  // several threads (visit must be thread-safe), in no particular order.
   template <typename Visit>
-  void query(const Box& query, Visit&& visit) const {
-    if (nodes_.empty()) return;
-    int32_t stack[64];
-    int depth = 0;
-    stack[depth++] = 0;
-    while (depth > 0) {
-      const int32_t k = stack[--depth];
-      const Node& node = nodes_[static_cast<size_t>(k)];
-      if (!overlap(node.box, query)) continue;
-      if (node.right < 0) {
-        for (int32_t p = node.begin; p < node.begin + node.count; ++p) {
-          const int32_t t = prims_[static_cast<size_t>(p)];
-          if (overlap(boxes_[static_cast<size_t>(t)], query)) visit(t);
-        }
-      } else {
-        stack[depth++] = node.right;
-        stack[depth++] = k + 1;
-      }
-    }
+  void for_each_overlapping_pair(Visit&& visit) const {
+    if (!nodes_.empty()) join_self(0, visit);
   }
 
-  const std::vector<int32_t>& prims() const { return prims_; }
   const Box& box(int32_t t) const { return boxes_[static_cast<size_t>(t)]; }
 
  private:
+  void sort_by_morton_code() {
+    Box centres;
+    for (const int32_t t : prims_) {
+      const Box& b = boxes_[static_cast<size_t>(t)];
+      const Vec3 c = (b.lo + b.hi) * 0.5;
+      centres.extend(Box{c, c});
+    }
+    const Vec3 extent = centres.hi - centres.lo;
+    const double scale = ((1 << 21) - 1) / std::max({extent.x, extent.y, extent.z, 1e-300});
+    // (code, prim): distinct keys, so the order does not depend on the sort.
+    std::vector<std::pair<uint64_t, int32_t>> keyed(prims_.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, prims_.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t k = r.begin(); k != r.end(); ++k) {
+        const Box& b = boxes_[static_cast<size_t>(prims_[k])];
+        const Vec3 c = ((b.lo + b.hi) * 0.5 - centres.lo) * scale;
+        const uint64_t code = spread_bits(static_cast<uint64_t>(c.x)) | spread_bits(static_cast<uint64_t>(c.y)) << 1 |
+                              spread_bits(static_cast<uint64_t>(c.z)) << 2;
+        keyed[k] = {code, prims_[k]};
+      }
+    });
+    tbb::parallel_sort(keyed.begin(), keyed.end());
+    for (size_t k = 0; k < keyed.size(); ++k) prims_[k] = keyed[k].second;
+  }
+
+  // Node k over prims [begin, begin + n): its subtree, its box from its children's.
   void build(int32_t k, int32_t begin, int32_t n) {
     Node& node = nodes_[static_cast<size_t>(k)];
     node.begin = begin;
     node.count = n;
-    for (int32_t p = begin; p < begin + n; ++p) node.box.extend(boxes_[static_cast<size_t>(prims_[static_cast<size_t>(p)])]);
-    if (n <= kLeafSize) return;
-    // Split at the median centroid along the box's longest side (ties by index: the same
-    // tree on every run).
-    const Vec3 e = node.box.hi - node.box.lo;
-    const int axis = e.x >= e.y && e.x >= e.z ? 0 : (e.y >= e.z ? 1 : 2);
-    const auto key = [this, axis](int32_t t) {
-      const Vec3& c = centroid_[static_cast<size_t>(t)];
-      return axis == 0 ? c.x : (axis == 1 ? c.y : c.z);
-    };
+    if (n <= kLeafSize) {
+      for (int32_t p = begin; p < begin + n; ++p) node.box.extend(boxes_[static_cast<size_t>(prims_[static_cast<size_t>(p)])]);
+      return;
+    }
     const int32_t half = n / 2;
-    auto first = prims_.begin() + begin;
-    std::nth_element(first, first + half, first + n,
-                     [&key](int32_t a, int32_t b) { return key(a) < key(b) || (key(a) == key(b) && a < b); });
     const int32_t left = k + 1;
     const int32_t right = left + subtree_nodes(half);
     node.right = right;
@@ -116,10 +131,70 @@ class Bvh {
       build(left, begin, half);
       build(right, begin + half, n - half);
     }
+    node.box = nodes_[static_cast<size_t>(left)].box;
+    node.box.extend(nodes_[static_cast<size_t>(right)].box);
+  }
+
+  // The pairs within node k's subtree: those within each child and those across them.
+  template <typename Visit>
+  void join_self(int32_t k, Visit& visit) const {
+    const Node& node = nodes_[static_cast<size_t>(k)];
+    if (node.right < 0) {
+      for (int32_t p = node.begin; p < node.begin + node.count; ++p) {
+        for (int32_t q = p + 1; q < node.begin + node.count; ++q) visit_if_overlapping(p, q, visit);
+      }
+      return;
+    }
+    const int32_t left = k + 1;
+    if (node.count > kParallelJoin) {
+      tbb::parallel_invoke([&] { join_self(left, visit); }, [&] { join_self(node.right, visit); },
+                           [&] { join(left, node.right, visit); });
+    } else {
+      join_self(left, visit);
+      join_self(node.right, visit);
+      join(left, node.right, visit);
+    }
+  }
+
+  // The pairs with one prim in node a's subtree and one in node b's (disjoint subtrees).
+  template <typename Visit>
+  void join(int32_t a, int32_t b, Visit& visit) const {
+    const Node& na = nodes_[static_cast<size_t>(a)];
+    const Node& nb = nodes_[static_cast<size_t>(b)];
+    if (!overlap(na.box, nb.box)) return;
+    if (na.right < 0 && nb.right < 0) {
+      for (int32_t p = na.begin; p < na.begin + na.count; ++p) {
+        for (int32_t q = nb.begin; q < nb.begin + nb.count; ++q) visit_if_overlapping(p, q, visit);
+      }
+      return;
+    }
+    // Open the node with more prims (a leaf never).
+    const bool open_a = nb.right < 0 || (na.right >= 0 && na.count >= nb.count);
+    if (open_a) {
+      if (na.count > kParallelJoin) {
+        tbb::parallel_invoke([&] { join(a + 1, b, visit); }, [&] { join(na.right, b, visit); });
+      } else {
+        join(a + 1, b, visit);
+        join(na.right, b, visit);
+      }
+    } else {
+      if (nb.count > kParallelJoin) {
+        tbb::parallel_invoke([&] { join(a, b + 1, visit); }, [&] { join(a, nb.right, visit); });
+      } else {
+        join(a, b + 1, visit);
+        join(a, nb.right, visit);
+      }
+    }
+  }
+
+  template <typename Visit>
+  void visit_if_overlapping(int32_t p, int32_t q, Visit& visit) const {
+    const int32_t s = prims_[static_cast<size_t>(p)];
+    const int32_t t = prims_[static_cast<size_t>(q)];
+    if (overlap(boxes_[static_cast<size_t>(s)], boxes_[static_cast<size_t>(t)])) visit(s, t);
   }
 
   std::vector<Box> boxes_;  // #F, empty for untested triangles
-  std::vector<Vec3> centroid_;
   std::vector<int32_t> prims_;
   std::vector<Node> nodes_;
 };
@@ -159,9 +234,6 @@ SelfIntersections find_self_intersections(const TriangleMesh& mesh, const SelfIn
   }
   out.untested_triangles = static_cast<int64_t>(nf - prims.size());
   const Bvh bvh(std::move(boxes), std::move(prims));
-  // Queries in the tree's leaf order: consecutive triangles are neighbours, so consecutive
-  // queries walk the same nodes while they are in cache (the pairs are sorted at the end).
-  const std::vector<int32_t>& tested = bvh.prims();
 
   using Pair = std::array<int32_t, 2>;
   struct Local {
@@ -169,24 +241,20 @@ SelfIntersections find_self_intersections(const TriangleMesh& mesh, const SelfIn
     int64_t candidates = 0;
   };
   tbb::combinable<Local> locals;
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, tested.size(), 512), [&](const tbb::blocked_range<size_t>& range) {
+  bvh.for_each_overlapping_pair([&](int32_t a, int32_t b) {
     Local& local = locals.local();
-    for (size_t k = range.begin(); k < range.end(); ++k) {
-      const int32_t s = tested[k];
-      const auto& ts = mesh.triangles[static_cast<size_t>(s)];
-      const Vec3 p[3] = {mesh.vertices[static_cast<size_t>(ts[0])], mesh.vertices[static_cast<size_t>(ts[1])],
-                         mesh.vertices[static_cast<size_t>(ts[2])]};
-      const int32_t i[3] = {ts[0], ts[1], ts[2]};
-      bvh.query(bvh.box(s), [&](int32_t t) {
-        if (t <= s) return;
-        ++local.candidates;
-        const auto& tt = mesh.triangles[static_cast<size_t>(t)];
-        const Vec3 q[3] = {mesh.vertices[static_cast<size_t>(tt[0])], mesh.vertices[static_cast<size_t>(tt[1])],
-                           mesh.vertices[static_cast<size_t>(tt[2])]};
-        const int32_t j[3] = {tt[0], tt[1], tt[2]};
-        if (detail::triangles_intersect_improperly(p, i, q, j)) local.pairs.push_back({s, t});
-      });
-    }
+    const int32_t s = std::min(a, b);
+    const int32_t t = std::max(a, b);
+    ++local.candidates;
+    const auto& ts = mesh.triangles[static_cast<size_t>(s)];
+    const auto& tt = mesh.triangles[static_cast<size_t>(t)];
+    const Vec3 p[3] = {mesh.vertices[static_cast<size_t>(ts[0])], mesh.vertices[static_cast<size_t>(ts[1])],
+                       mesh.vertices[static_cast<size_t>(ts[2])]};
+    const Vec3 q[3] = {mesh.vertices[static_cast<size_t>(tt[0])], mesh.vertices[static_cast<size_t>(tt[1])],
+                       mesh.vertices[static_cast<size_t>(tt[2])]};
+    const int32_t i[3] = {ts[0], ts[1], ts[2]};
+    const int32_t j[3] = {tt[0], tt[1], tt[2]};
+    if (detail::triangles_intersect_improperly(p, i, q, j)) local.pairs.push_back({s, t});
   });
 
   std::vector<Pair> pairs;

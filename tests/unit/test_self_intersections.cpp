@@ -297,6 +297,27 @@ TEST(SelfIntersections, OverlappingSpheresAgreeWithBruteForceAndThreads) {
   EXPECT_EQ(one.first_pairs, brute_force_pairs(m));
   EXPECT_EQ(one.first_pairs, two.first_pairs);
   EXPECT_GT(one.pairs, 0);
+  // The broad phase visits every pair of overlapping (closed) boxes once: as many as a
+  // brute force over all pairs counts, on one thread and on two.
+  int64_t overlapping = 0;
+  for (size_t s = 0; s < m.triangles.size(); ++s) {
+    for (size_t t = s + 1; t < m.triangles.size(); ++t) {
+      bool apart = false;
+      for (int axis = 0; axis < 3 && !apart; ++axis) {
+        double lo_s = INFINITY, hi_s = -INFINITY, lo_t = INFINITY, hi_t = -INFINITY;
+        for (int k = 0; k < 3; ++k) {
+          lo_s = std::min(lo_s, m.vertices[m.triangles[s][k]][axis]);
+          hi_s = std::max(hi_s, m.vertices[m.triangles[s][k]][axis]);
+          lo_t = std::min(lo_t, m.vertices[m.triangles[t][k]][axis]);
+          hi_t = std::max(hi_t, m.vertices[m.triangles[t][k]][axis]);
+        }
+        apart = hi_s < lo_t || hi_t < lo_s;
+      }
+      overlapping += apart ? 0 : 1;
+    }
+  }
+  EXPECT_EQ(one.candidate_pairs, overlapping);
+  EXPECT_EQ(two.candidate_pairs, overlapping);
 }
 
 TEST(SelfIntersections, FoldWithinOneComponent) {

@@ -33,10 +33,11 @@ struct SelfIntersections {
 // (orientation predicates with a floating-point filter and a big-integer fallback,
 // src/util/exact_predicates.h); no tolerance.
 //
-// Broad phase: a bounding-volume hierarchy over the triangles' double-precision boxes
-// (median splits), each triangle's box queried in parallel (TBB); closed box overlap, so
-// touching triangles are tested. The result is sorted and does not depend on the number of
-// threads. O(#F log #F) for meshes whose triangles overlap few others' boxes.
+// Broad phase: a bounding-volume hierarchy over the triangles' double-precision boxes (in
+// the Morton order of their centres) joined with itself in parallel (TBB), every pair of
+// overlapping closed boxes once, so touching triangles are tested. The result is sorted and
+// depends neither on the tree nor on the number of threads. O(#F log #F) for meshes whose
+// triangles overlap few others' boxes (docs/validation.md, "Broad phase").
 // Never throws (except std::bad_alloc).
 SelfIntersections find_self_intersections(const TriangleMesh& mesh, const SelfIntersectionOptions& options = {});
 
