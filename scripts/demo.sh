@@ -11,7 +11,7 @@ mesh="$root/data/spot.obj"
 mkdir -p "$out"
 "$root/$build/medial" validate "$mesh"
 echo
-echo "Medial points, sheets and the union of medial spheres at resolution 256 (10 to 25 s on 2 cores)..."
+echo "Medial points, sheets and the union of medial spheres at resolution 256 (about 3 s on 2 cores)..."
 "$root/$build/medial" spheres "$mesh" --simplify \
   --points "$out/spot_points.ply" -o "$out/spot_spheres.txt" --ma "$out/spot_spheres.ma" \
   --union-mesh "$out/spot_union.ply" --report "$out/spot_report.json"

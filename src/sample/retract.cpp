@@ -106,10 +106,6 @@ Bracket bisect(const Vec3& p, const Vec3& q, double tolerance2, Past&& past) {
 
 bool same_bits(const Vec3& a, const Vec3& b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
 
-}  // namespace
-
-namespace {
-
 RetractResult retract_impl(const DistanceQuery& query, const Vec3& p, const ClosestPoint& p_foot, const Vec3& q,
                            const ClosestPoint& q_foot, double tolerance, double foot_tolerance, double slack,
                            const CandidateSet* candidates, bool predict) {
@@ -123,11 +119,10 @@ RetractResult retract_impl(const DistanceQuery& query, const Vec3& p, const Clos
   // What the tests have shown, as distances from p along the ray: "past" is monotone there
   // (docs/retract.md, "Replayed bisection"), so every point up to the farthest one found
   // before the surface is before it, and every point from the nearest one found past it is
-  // past. p is before, q past.
-  const double length = distance(p, q);
-  const Vec3 g = (q - p) / length;
+  // past. p is before, q past (both as the same arithmetic places them).
+  const Vec3 g = (q - p) / distance(p, q);
   double before_t = 0.0;
-  double past_t = length;
+  double past_t = dot(q - p, g);
   auto is_past = [&](const Vec3& mid) {
     const double t = dot(mid - p, g);
     if (t <= before_t) return false;
