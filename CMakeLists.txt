@@ -81,6 +81,7 @@ add_library(medial SHARED
   src/mesh/self_intersections.cpp
   src/mesh/shell_nesting.cpp
   src/util/exact_predicates.cpp
+  src/util/malloc_thresholds.cpp
   src/distance/distance_query.cpp
   src/distance/triangle_bvh.cpp
   src/distance/triangle_lanes.cpp

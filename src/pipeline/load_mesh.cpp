@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "medial/errors.h"
+#include "util/malloc_thresholds.h"
 
 namespace medial {
 
@@ -32,6 +33,7 @@ void check_input_path(const std::string& path) {
 
 LoadedMesh load_mesh(const std::string& path, const PrepareOptions& prepare, const MeshNoticesCallback& notices) {
   check_input_path(path);
+  detail::raise_malloc_thresholds_once();
   const auto t0 = std::chrono::steady_clock::now();
   ReadMeshResult read = read_mesh(path);
   const double read_s = seconds_since(t0);

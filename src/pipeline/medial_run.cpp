@@ -14,6 +14,7 @@
 #include "medial/errors.h"
 #include "medial/sample/retract.h"
 #include "util/format_number.h"
+#include "util/malloc_thresholds.h"
 
 namespace medial {
 
@@ -256,6 +257,7 @@ nlohmann::json points_json(const MedialPointsResult& result) {
 MedialRun run_medial(std::shared_ptr<const LoadedMesh> loaded, const MedialRunOptions& options,
                      const ProgressCallback& progress) {
   options.validate();
+  detail::raise_malloc_thresholds_once();  // a library host's first run as fast as its later ones
   MedialRun run;
   run.loaded = std::move(loaded);
   run.threads = current_parallelism();
