@@ -126,7 +126,8 @@ void retract(benchmark::State& state, const std::string& name, bool use_candidat
     const CandidateSet* cs =
         use_candidates && pr.candidate_set >= 0 ? &rc.sets[static_cast<size_t>(pr.candidate_set)] : nullptr;
     medial::RetractResult rr =
-        replayed ? medial::retract(counted, pr.p, pr.p_foot, pr.q, pr.q_foot, rc.epsilon, rc.foot_tolerance, rc.slack, cs)
+        replayed ? medial::retract(counted, pr.p, pr.p_foot, pr.q, pr.q_foot, rc.epsilon, rc.foot_tolerance,
+                                   rc.slack, cs)
                  : medial::retract_by_bisection(counted, pr.p, pr.p_foot, pr.q, pr.q_foot, rc.epsilon,
                                                 rc.foot_tolerance, rc.slack, cs);
     benchmark::DoNotOptimize(rr);

@@ -203,7 +203,8 @@ void sort_range_keys(RangeScratch& scratch, double lo, double hi) {
         sorted[j] = v;
       }
     } else {
-      std::sort(sorted.begin() + static_cast<std::ptrdiff_t>(first), sorted.begin() + static_cast<std::ptrdiff_t>(last));
+      std::sort(sorted.begin() + static_cast<std::ptrdiff_t>(first),
+                sorted.begin() + static_cast<std::ptrdiff_t>(last));
     }
   }
   keys.swap(sorted);

@@ -118,7 +118,9 @@ class Bvh {
     node.begin = begin;
     node.count = n;
     if (n <= kLeafSize) {
-      for (int32_t p = begin; p < begin + n; ++p) node.box.extend(boxes_[static_cast<size_t>(prims_[static_cast<size_t>(p)])]);
+      for (int32_t p = begin; p < begin + n; ++p) {
+        node.box.extend(boxes_[static_cast<size_t>(prims_[static_cast<size_t>(p)])]);
+      }
       return;
     }
     const int32_t half = n / 2;

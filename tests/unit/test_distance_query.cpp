@@ -154,7 +154,8 @@ TEST(DistanceQuery, CandidateListsHoldEveryTriangleInTheBallNearestFirst) {
                                                              shape.mesh.vertices[static_cast<size_t>(tri[1])],
                                                              shape.mesh.vertices[static_cast<size_t>(tri[2])]);
           const double d = distance(tp.point, c);
-          const bool in_list = std::binary_search(listed.begin(), listed.end(), std::make_pair(d, static_cast<int32_t>(t)));
+          const bool in_list =
+              std::binary_search(listed.begin(), listed.end(), std::make_pair(d, static_cast<int32_t>(t)));
           if (d <= radius) {
             ++inside;
             ASSERT_TRUE(in_list) << shape.name << " triangle " << t;

@@ -55,7 +55,6 @@ TEST(Retract, BracketsTheFirstMedialPointOfTheRay) {
   EXPECT_GT(tested, 3000);
 }
 
-
 // Random inside points of `mesh` whose ray along grad D, `reach` long, ends past the medial
 // surface: the pairs (p, q) RETRACT is given.
 struct RayPair {
