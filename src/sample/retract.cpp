@@ -51,6 +51,11 @@ double predicted_cut(const TriangleMesh& mesh, const Vec3& p, const ClosestPoint
   } else {
     // The edge's line through v0 along e: (D(p) + t)^2 = |w|^2 - (w.e)^2, w = p - v0 + t g,
     // a quadratic a t^2 + b t + c = 0 whose root in (0, length) is the cut.
+    // A foot built by hand may name no edge: then there is no prediction, not a bad read.
+    const auto n = static_cast<int64_t>(mesh.vertices.size());
+    for (const int32_t v : q_foot.feature_vertices) {
+      if (v < 0 || v >= n) return nan;
+    }
     const Vec3& v0 = mesh.vertices[static_cast<size_t>(q_foot.feature_vertices[0])];
     const Vec3& v1 = mesh.vertices[static_cast<size_t>(q_foot.feature_vertices[1])];
     const Vec3 e = (v1 - v0) / distance(v0, v1);

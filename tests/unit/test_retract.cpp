@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <string>
 #include <vector>
@@ -140,6 +141,25 @@ TEST(Retract, ReplayedBisectionEqualsThePlainOne) {
     }
   }
   EXPECT_GT(edge_feet, 10) << edge_feet;
+
+  // A foot that claims an edge but names none (a caller's hand-built ClosestPoint) gives no
+  // prediction, and RETRACT still brackets the cut by the plain bisection.
+  const TriangleMesh box = make_box({1.0, 0.7, 0.4}, 4);
+  const DistanceQuery query(box);
+  const std::vector<RayPair> pairs = past_pairs(query, {1.0, 0.7, 0.4}, 0.2, 20, 9);
+  ASSERT_FALSE(pairs.empty());
+  for (const RayPair& r : pairs) {
+    ClosestPoint cq = r.cq;
+    cq.feature = Feature::Edge;
+    cq.feature_vertices = {-1, -1};
+    EXPECT_TRUE(std::isnan(predicted_cut(box, r.p, r.cp, r.q, cq)));
+    const double eps = 2e-3;
+    const double tau = foot_point_tolerance(query);
+    const double slack = retract_slack(query);
+    const RetractResult a = retract(query, r.p, r.cp, r.q, cq, eps, tau, slack);
+    const RetractResult b = retract_by_bisection(query, r.p, r.cp, r.q, cq, eps, tau, slack);
+    EXPECT_TRUE(same_bits(a.point, b.point));
+  }
 }
 
 }  // namespace
