@@ -85,8 +85,6 @@ class Bvh {
     if (!nodes_.empty()) join_self(0, visit);
   }
 
-  const Box& box(int32_t t) const { return boxes_[static_cast<size_t>(t)]; }
-
  private:
   void sort_by_morton_code() {
     Box centres;

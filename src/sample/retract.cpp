@@ -109,8 +109,6 @@ Bracket bisect(const Vec3& p, const Vec3& q, double tolerance2, Past&& past) {
   return br;
 }
 
-bool same_bits(const Vec3& a, const Vec3& b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
-
 RetractResult retract_impl(const DistanceQuery& query, const Vec3& p, const ClosestPoint& p_foot, const Vec3& q,
                            const ClosestPoint& q_foot, double tolerance, double foot_tolerance, double slack,
                            const CandidateSet* candidates, bool predict) {
@@ -142,12 +140,12 @@ RetractResult retract_impl(const DistanceQuery& query, const Vec3& p, const Clos
   // midpoint the plain bisection would test answers as predicted: the same bracket.
   constexpr int kGuesses = 3;
   double t_hat = predict ? predicted_cut(query.mesh(), p, p_foot, q, q_foot) : std::numeric_limits<double>::quiet_NaN();
+  // A nudge far below the last bracket's width (>= tolerance / 2) and far above rounding.
+  const double nudge = 1e-3 * tolerance;
   Bracket br;
   bool done = false;
   for (int guess = 0; guess < kGuesses && std::isfinite(t_hat) && !done; ++guess) {
     const Bracket path = bisect(p, q, tolerance2, [&](const Vec3& mid) { return dot(mid - p, g) >= t_hat; });
-    // A nudge far below the last bracket's width (>= tolerance / 2) and far above rounding.
-    const double nudge = 1e-3 * tolerance;
     if (is_past(path.before)) {
       t_hat = dot(path.before - p, g) - nudge;
     } else if (!is_past(path.after)) {
@@ -165,7 +163,7 @@ RetractResult retract_impl(const DistanceQuery& query, const Vec3& p, const Clos
   auto closest = [&](const Vec3& x) {
     return candidates ? query.closest_point(x, *candidates) : query.closest_point(x, p_foot.triangle);
   };
-  r.near_foot = same_bits(br.before, p) ? p_foot : closest(br.before);
+  r.near_foot = br.before == p ? p_foot : closest(br.before);
   if (distance(r.near_foot.point, p_foot.point) > foot_tolerance) {
     // x lies within `slack` of the sheet and the other side wins the tie there: the spoke
     // on x's side still ends on B(p)'s triangle.

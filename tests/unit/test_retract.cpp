@@ -79,8 +79,6 @@ std::vector<RayPair> past_pairs(const DistanceQuery& query, const Vec3& half, do
   return pairs;
 }
 
-bool same_bits(const Vec3& a, const Vec3& b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
-
 // The replayed bisection (docs/retract.md, "Replayed bisection") returns the plain
 // bisection's bracket bit for bit: on flat faces, on a reflex edge (the L's; its feet on
 // the edge exercise predicted_cut()'s line), on a curved faceted surface (where the
@@ -116,10 +114,10 @@ TEST(Retract, ReplayedBisectionEqualsThePlainOne) {
         for (const RayPair& r : pairs) {
           const RetractResult a = retract(replayed, r.p, r.cp, r.q, r.cq, eps, tau, slack);
           const RetractResult b = retract_by_bisection(plain, r.p, r.cp, r.q, r.cq, eps, tau, slack);
-          ASSERT_TRUE(same_bits(a.point, b.point));
-          ASSERT_TRUE(same_bits(a.far_point, b.far_point));
-          ASSERT_TRUE(same_bits(a.near_foot.point, b.near_foot.point));
-          ASSERT_TRUE(same_bits(a.far_foot.point, b.far_foot.point));
+          ASSERT_TRUE(a.point == b.point);
+          ASSERT_TRUE(a.far_point == b.far_point);
+          ASSERT_TRUE(a.near_foot.point == b.near_foot.point);
+          ASSERT_TRUE(a.far_foot.point == b.far_foot.point);
           ASSERT_EQ(a.iterations, b.iterations);
           // The prediction inside the final bracket: the replay's first guess held.
           const double t = predicted_cut(c.mesh, r.p, r.cp, r.q, r.cq);
@@ -158,7 +156,7 @@ TEST(Retract, ReplayedBisectionEqualsThePlainOne) {
     const double slack = retract_slack(query);
     const RetractResult a = retract(query, r.p, r.cp, r.q, cq, eps, tau, slack);
     const RetractResult b = retract_by_bisection(query, r.p, r.cp, r.q, cq, eps, tau, slack);
-    EXPECT_TRUE(same_bits(a.point, b.point));
+    EXPECT_TRUE(a.point == b.point);
   }
 }
 
