@@ -35,3 +35,11 @@ find_package(Threads REQUIRED)
 add_executable(medial_calibration calibration.cpp)
 target_link_libraries(medial_calibration PRIVATE Threads::Threads)
 medial_set_warnings(medial_calibration)
+
+# The shrinking-ball peer (docs/performance.md, "Against the shrinking ball"): Ma, Bae and
+# Choi's algorithm as masbcpp runs it, over nanoflann's k-d tree (header-only, Debian's
+# libnanoflann-dev), beside `medial points` in bench/shrinking_ball.py.
+find_package(nanoflann REQUIRED)
+add_executable(medial_shrinking_ball_bench shrinking_ball.cpp)
+target_link_libraries(medial_shrinking_ball_bench PRIVATE medial::medial nanoflann::nanoflann TBB::tbb)
+medial_set_warnings(medial_shrinking_ball_bench)

@@ -11,6 +11,8 @@ packages=(
   libcli11-dev nlohmann-json3-dev libopenvdb-dev libboost-iostreams-dev libboost-dev
   zlib1g-dev
   libgtest-dev libbenchmark-dev
+  # bench/shrinking_ball.cpp only: the shrinking-ball peer's k-d tree (header-only).
+  libnanoflann-dev
   python3 python3-numpy
   # The Python module (docs/python.md) and its tests; batch runs on a Dask cluster
   # (docs/datasets.md).
