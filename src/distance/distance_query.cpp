@@ -586,7 +586,6 @@ bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
   double lo = std::numeric_limits<double>::infinity();
   double hi = 0.0;
   m.exact_bvh.for_each_group_within(c, search.test, [&](size_t g) {
-    if (overflow) return;
     double d[detail::kLanes];
     int64_t pass[detail::kLanes];
     detail::lane_kernels().range_test(c, search.test, m.exact_bvh.group_lanes(g), 1, d, pass);
@@ -598,6 +597,9 @@ bool range_candidates(RangeSearch& search, double radius, CandidateSet& out) {
       hi = std::max(hi, d[k]);
       overflow = found.size() > search.max_count + detail::kLanes;
     }
+    // Past the cap (with room for a group's duplicates) the list is refused whatever the
+    // rest of the ball holds: stop the walk rather than visit it all.
+    return overflow;
   });
   if (overflow) return false;
   sort_range_keys(scratch, lo, hi);

@@ -77,7 +77,8 @@ class TriangleBvh {
   // (RangeTest, from c): its box meets the ball (c, sqrt(test.radius2)) and, where
   // test.witness is set, the node passes the witness test with the box's bounds (the
   // nearest point's distance from c, the farthest corner's from s), which every triangle
-  // in it that passes must.
+  // in it that passes must. f returns true to stop the walk (a list that overflowed its
+  // cap needs no more groups); a walk that is not stopped visits every such group.
   template <class F>
   void for_each_group_within(const Vec3& c, const RangeTest& test, F&& f) const;
 
@@ -125,7 +126,7 @@ void TriangleBvh::for_each_group_within(const Vec3& c, const RangeTest& test, F&
   while (top > 0) {
     const int32_t ref = stack[--top];
     if (ref < 0) {
-      f(static_cast<size_t>(-(ref + 1)));
+      if (f(static_cast<size_t>(-(ref + 1)))) return;
       continue;
     }
     const Node& node = nodes_[static_cast<size_t>(ref)];

@@ -171,6 +171,40 @@ TEST(DistanceQuery, CandidateListsHoldEveryTriangleInTheBallNearestFirst) {
   }
 }
 
+// The range query stops its walk once a list passes its cap: the verdict must still be the
+// full list's (refused exactly when it holds more than max_count triangles), and an accepted
+// list the full one, at caps just below, at and above each list's length.
+TEST(DistanceQuery, ACandidateListIsRefusedExactlyWhenItPassesItsCap) {
+  for (const Shape& shape : shapes()) {
+    const DistanceQuery query(shape.mesh);
+    const std::vector<Vec3> centres = random_points(query.bbox(), 40, 31);
+    CandidateSet full, capped;
+    size_t refused = 0, accepted = 0;
+    for (const Vec3& c : centres) {
+      const ClosestPoint cc = query.closest_point(c);
+      for (const double reach : {0.02, 0.2, 5.0}) {
+        const double radius = cc.distance + reach * query.bbox().longest_side();
+        ASSERT_TRUE(query.candidates(c, radius, 1000000, full));
+        const size_t n = full.size();
+        for (const size_t cap : {size_t{0}, n / 2, n - 1, n, n + 1, n + 8}) {
+          if (cap >= 1000000) continue;
+          const bool ok = query.candidates(c, radius, cap, capped);
+          ASSERT_EQ(ok, n <= cap) << shape.name << ": " << n << " triangles, cap " << cap;
+          if (ok) {
+            ASSERT_EQ(capped.triangles, full.triangles) << shape.name;
+            ASSERT_EQ(capped.distances, full.distances) << shape.name;
+            ++accepted;
+          } else {
+            ++refused;
+          }
+        }
+      }
+    }
+    EXPECT_GT(refused, 100u) << shape.name;
+    EXPECT_GT(accepted, 100u) << shape.name;
+  }
+}
+
 // Candidate lists (docs/detection.md): the candidate set of a ball holds the closest triangle of each of its
 // points.
 TEST(DistanceQuery, CandidateSetsOfABallGiveExactClosestPoints) {

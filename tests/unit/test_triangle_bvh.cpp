@@ -199,6 +199,7 @@ TEST(TriangleBvh, RangeQueryVisitsEveryTriangleThatPassesTheWitnessTest) {
         for (size_t k = 0; k < detail::kLanes; ++k) {
           if (pass[k]) got.insert(bvh.group_triangles(g)[k]);
         }
+        return false;
       });
       ASSERT_EQ(got, expected) << cs.name << " point " << i;
       ASSERT_FALSE(expected.empty()) << cs.name << " point " << i;
