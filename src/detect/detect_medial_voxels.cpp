@@ -231,12 +231,16 @@ Evaluation evaluate_finest(const DistanceQuery& query, const VoxelGrid& grid, co
   // Candidate lists (docs/detection.md): every point of the ball has its closest triangle within D(c) + 2 rho
   // of c. The list is built wherever the corner test does not decide, the prune's or not (its range
   // query is one of detect's reported queries).
-  bool listed = false;
+  bool attempted = false, listed = false;
   if (!detail::takes_corner_test(voxel, rules)) {
+    attempted = true;
     listed = query.candidates(grid.center(level, task.voxel), cc, voxel.rho, kMaxCandidates, candidates);
   }
+  // Past the list's cap, the BVH's cone test over the same ball.
   auto prunable = [&] {
-    return listed && normals_within_cone(query.face_normals(), candidates.triangles, salience.min_object_angle);
+    if (listed) return normals_within_cone(query.face_normals(), candidates.triangles, salience.min_object_angle);
+    return attempted && query.normals_within_cone(grid.center(level, task.voxel), cc, voxel.rho,
+                                                  salience.min_object_angle);
   };
   if (detail::classify_finest(voxel, rules, prunable, e.test) == detail::FinestClass::Pruned) {
     e.verdict = Verdict::Pruned;
@@ -285,9 +289,12 @@ Evaluation evaluate_coarse(const DistanceQuery& query, const VoxelGrid& grid, in
   }
   // Candidate lists (docs/detection.md): every point of the ball has its closest triangle within D(c) + 2 rho
   // of c.
+  // Past the list's cap (a coarse ball of a fine mesh), the BVH's cone test over the same
+  // ball: the prune then holds whatever the tessellation.
   const bool listed = query.candidates(c, cc, rho_test, kMaxCandidates, candidates);
-  if (options.prune_non_salient && listed && cc.distance + rho_test < salience.min_radius &&
-      normals_within_cone(query.face_normals(), candidates.triangles, salience.min_object_angle)) {
+  if (options.prune_non_salient && cc.distance + rho_test < salience.min_radius &&
+      (listed ? normals_within_cone(query.face_normals(), candidates.triangles, salience.min_object_angle)
+              : query.normals_within_cone(c, cc, rho_test, salience.min_object_angle))) {
     e.verdict = Verdict::Pruned;
     e.search = false;
     e.subdivide = !all_inside;

@@ -717,6 +717,27 @@ bool DistanceQuery::candidates(const Vec3& c, const ClosestPoint& c_foot, double
   return range_candidates(search, c_foot.distance + 2.0 * reach, out);
 }
 
+bool DistanceQuery::normals_within_cone(const Vec3& c, const ClosestPoint& c_foot, double reach,
+                                        double max_angle) const {
+  counters_->bump(Counters::kCandidateLists);
+  const Impl& m = *impl_;
+  if (!(max_angle > 0.0) || c_foot.triangle < 0) return false;
+  const Vec3& axis = m.face_normal[static_cast<size_t>(c_foot.triangle)];
+  if (!(squared_norm(axis) > 0.0)) return false;
+  // The witness-tested range of candidates(c, c_foot, reach, ...), triangle for triangle.
+  // It is never empty: c_foot's triangle is in it.
+  const double margin = m.cull_margin;
+  detail::RangeTest test;
+  test.witness = true;
+  test.s = c_foot.point;
+  test.witness_d2 = (c_foot.distance + margin) * (c_foot.distance + margin);
+  test.reach = reach + margin;
+  test.margin = margin;
+  const double padded = c_foot.distance + 2.0 * reach + margin;
+  test.radius2 = padded * padded;
+  return m.exact_bvh.normals_within_cone(c, test, m.face_normal, axis, max_angle);
+}
+
 bool DistanceQuery::closer_than(const Vec3& p, double radius, const CandidateSet* candidates) const {
   const Impl& m = *impl_;
   if (!(radius > 0.0)) return false;

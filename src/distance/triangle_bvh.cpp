@@ -135,6 +135,39 @@ struct TriangleBvhBuilder {
     node.slab_hi[k] = begin < end ? hi : 0.0;
   }
 
+  // The angle between two unit vectors, accurate near 0 (atan2 of the cross and dot
+  // products, where acos of the dot loses half the digits).
+  static double angle_between(const Vec3& a, const Vec3& b) { return std::atan2(norm(cross(a, b)), dot(a, b)); }
+
+  // Child k's normal cone about its slab's unit n (set_slab first): from its triangles'
+  // unit normals up to kSlabScan of them, else from its own children's cones (angle(n,
+  // n_j) + cone_j, a looser bound, still a bound). Rounded up to float with a margin far
+  // above the rounding of the angles.
+  void set_cone(TriangleBvh::Node& node, size_t k, size_t begin, size_t end) const {
+    const Vec3 n{node.n[0][k], node.n[1][k], node.n[2][k]};
+    double widest = 0.0;
+    const int32_t ref = node.child[k];
+    if (begin >= end || !(squared_norm(n) > 0.0)) {
+      widest = kInf;
+    } else if (end - begin > kSlabScan && ref >= 0) {
+      const TriangleBvh::Node& c = bvh.nodes_[static_cast<size_t>(ref)];
+      for (size_t j = 0; j < TriangleBvh::kWidth && widest < kInf; ++j) {
+        if (!(c.lo[0][j] <= c.hi[0][j])) continue;  // an empty slot
+        const Vec3 nj{c.n[0][j], c.n[1][j], c.n[2][j]};
+        widest = squared_norm(nj) > 0.0 ? std::max(widest, angle_between(n, nj) + static_cast<double>(c.cone[j])) : kInf;
+      }
+    } else {
+      for (size_t i = begin; i < end && widest < kInf; ++i) {
+        const Vec3 &a = corner(order[i], 0), &b = corner(order[i], 1), &c = corner(order[i], 2);
+        const Vec3 normal = cross(b - a, c - a);
+        const double len = norm(normal);
+        widest = len > 0.0 ? std::max(widest, angle_between(n, normal / len)) : kInf;
+      }
+    }
+    const double bound = widest + 1e-9;
+    node.cone[k] = bound < 4.0 ? std::nextafter(static_cast<float>(bound), 4.0f) : std::numeric_limits<float>::infinity();
+  }
+
   // Builds the subtree of order[begin, end) (its `groups` leaf groups start at group
   // begin / kLanes) with its inner nodes from `node` on, in depth-first order; returns
   // its reference (a node, a leaf or kNone) and its Summary in `out`.
@@ -171,6 +204,7 @@ struct TriangleBvhBuilder {
       n.lo[0][k] = summary[k].lo.x, n.lo[1][k] = summary[k].lo.y, n.lo[2][k] = summary[k].lo.z;
       n.hi[0][k] = summary[k].hi.x, n.hi[1][k] = summary[k].hi.y, n.hi[2][k] = summary[k].hi.z;
       set_slab(n, k, summary[k].area, bounds[k], bounds[k + 1]);
+      set_cone(n, k, bounds[k], bounds[k + 1]);
     };
     if (end - begin > 16384) {
       tbb::parallel_invoke([&] { child(0); }, [&] { child(1); }, [&] { child(2); }, [&] { child(3); });
@@ -358,6 +392,45 @@ void TriangleBvh::closest(const Vec3& p, double bound2, double margin, double& b
     }
     return false;
   });
+}
+
+bool TriangleBvh::normals_within_cone(const Vec3& c, const RangeTest& test, const std::vector<Vec3>& face_normal,
+                                      const Vec3& axis, double max_angle) const {
+  if (root_ == kNone) return true;
+  const NodeKernels& kernels = node_kernels();
+  const LaneKernels& lanes = lane_kernels();
+  const double min_cos = std::cos(max_angle) + 1e-12;
+  // A child within this angle of the axis, cone included, holds only normals whose
+  // cosines exceed cos(max_angle) by about (max_angle - accept) sin(max_angle), here at
+  // least 1e-11: far above min_cos's 1e-12 and the dot products' rounding.
+  const double accept = max_angle - 1e-9 - 1e-11 / std::max(std::sin(std::min(max_angle, 1.5)), 1e-300);
+  int32_t stack[256];
+  size_t top = 0;
+  stack[top++] = root_;
+  while (top > 0) {
+    const int32_t ref = stack[--top];
+    if (ref < 0) {
+      const size_t g = static_cast<size_t>(-(ref + 1));
+      double d[kLanes];
+      int64_t pass[kLanes];
+      lanes.range_test(c, test, group_lanes(g), 1, d, pass);
+      const int32_t* tri = group_triangles(g);
+      for (size_t k = 0; k < kLanes; ++k) {
+        if (pass[k] && dot(face_normal[static_cast<size_t>(tri[k])], axis) < min_cos) return false;
+      }
+      continue;
+    }
+    const Node& node = nodes_[static_cast<size_t>(ref)];
+    const unsigned mask = kernels.range_mask(node, c, test);
+    for (size_t k = kWidth; k-- > 0;) {
+      if (!(mask & (1u << k))) continue;
+      const Vec3 n{node.n[0][k], node.n[1][k], node.n[2][k]};
+      const double spread = static_cast<double>(node.cone[k]);
+      if (spread < accept && TriangleBvhBuilder::angle_between(n, axis) + spread < accept) continue;
+      stack[top++] = node.child[k];
+    }
+  }
+  return true;
 }
 
 bool TriangleBvh::any_closer(const Vec3& p, double radius, double margin, double radius2) const {

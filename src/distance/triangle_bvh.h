@@ -42,6 +42,10 @@ class TriangleBvh {
     double n[3][kWidth];
     double slab_lo[kWidth];
     double slab_hi[kWidth];
+    // A normal cone per child: every triangle's unit normal lies within cone[k] radians of
+    // the slab's n (rounded up; +inf where n = 0 or a triangle has no normal), so that a
+    // cone test (normals_within_cone) accepts the whole child without visiting it.
+    float cone[kWidth];
     // >= 0: an inner node; < 0: the leaf group -(child + 1); kNone: an empty slot (its
     // box is empty, lo = +inf, hi = -inf, so it is never visited).
     int32_t child[kWidth];
@@ -81,6 +85,13 @@ class TriangleBvh {
   // cap needs no more groups); a walk that is not stopped visits every such group.
   template <class F>
   void for_each_group_within(const Vec3& c, const RangeTest& test, F&& f) const;
+  // Whether every triangle t that may pass `test` from c (the groups for_each_group_within
+  // visits, then the lanes' range test) has face_normal[t] . axis >= cos(max_angle) + 1e-12,
+  // for a unit axis and max_angle > 0. The same verdict as testing those triangles one by
+  // one: a child whose cone lies a margin inside max_angle of the axis holds only triangles
+  // that pass, and is accepted unvisited; the walk stops at the first that fails.
+  bool normals_within_cone(const Vec3& c, const RangeTest& test, const std::vector<Vec3>& face_normal,
+                           const Vec3& axis, double max_angle) const;
 
  private:
   std::vector<Node> nodes_;

@@ -174,9 +174,11 @@ class BlockSampler {
     listed_ = lists_pay_ && query_.candidates(cb, block_foot, 3.0 * rho_, kMaxBlockCandidates, list_);
     if (lists_pay_ && !listed_) ++counts.list_overflows;
     // The octree's prune for the block's ball (c_B, 3 rho), whose list (docs/detection.md, "Candidate lists")
-    // this is (detect_medial_blocks leaves it to us).
-    if (options_.detect.prune_non_salient && listed_ && block_foot.distance + 3.0 * rho_ < tol_.min_radius &&
-        normals_within_cone(query_.face_normals(), list_.triangles, options_.min_object_angle)) {
+    // this is (detect_medial_blocks leaves it to us); without the list, the BVH's cone test
+    // over the same ball, so that the prune holds whatever the tessellation.
+    if (options_.detect.prune_non_salient && block_foot.distance + 3.0 * rho_ < tol_.min_radius &&
+        (listed_ ? normals_within_cone(query_.face_normals(), list_.triangles, options_.min_object_angle)
+                 : query_.normals_within_cone(cb, block_foot, 3.0 * rho_, options_.min_object_angle))) {
       BlockOutcome out;
       if (block_foot.distance >= 3.0 * rho_) {
         out.stats.level = grid_.finest_level;
@@ -243,7 +245,7 @@ class BlockSampler {
     const FinestVoxel voxel{closest(c), rho_};
     ++out.stats.examined;
     Flagged f;
-    auto prunable = [&] { return prunable_child(c, voxel.centre.distance, options_.min_object_angle); };
+    auto prunable = [&] { return prunable_child(c, voxel.centre, options_.min_object_angle); };
     const FinestClass verdict = classify_finest(voxel, rules_, prunable, f.test);
     if (verdict == FinestClass::Outside) {
       ++out.stats.outside;
@@ -309,8 +311,10 @@ class BlockSampler {
 
   // SalienceBounds' prune for the child's ball (c, rho): its list (docs/detection.md, "Candidate lists") is
   // within the block's list, as the prefix up to D(c) + 2 rho + |c - c_B| (a superset, which only
-  // makes the cone test stricter).
-  bool prunable_child(const Vec3& c, double dc, double min_object_angle) {
+  // makes the cone test stricter). Without the block's list, the child's own; past its cap
+  // (or where lists do not pay) the BVH's cone test over the same ball.
+  bool prunable_child(const Vec3& c, const ClosestPoint& c_foot, double min_object_angle) {
+    const double dc = c_foot.distance;
     if (listed_) {
       const double radius = dc + 2.0 * rho_ + distance(c, list_.center);
       const double padded = radius * (1.0 + 1e-12) + 1e-300;
@@ -318,9 +322,10 @@ class BlockSampler {
       child_triangles_.assign(list_.triangles.begin(), list_.triangles.begin() + (end - list_.distances.begin()));
       return normals_within_cone(query_.face_normals(), child_triangles_, min_object_angle);
     }
-    // Without the block's list the child's own would be longer still: no prune.
-    if (!lists_pay_ || !query_.candidates(c, dc + 2.0 * rho_, kMaxCandidates, child_list_)) return false;
-    return normals_within_cone(query_.face_normals(), child_list_.triangles, min_object_angle);
+    if (lists_pay_ && query_.candidates(c, dc + 2.0 * rho_, kMaxCandidates, child_list_)) {
+      return normals_within_cone(query_.face_normals(), child_list_.triangles, min_object_angle);
+    }
+    return query_.normals_within_cone(c, c_foot, rho_, min_object_angle);
   }
 
   // One ray from p (foot cp), its cut point binned into the voxel that holds it.

@@ -205,6 +205,55 @@ TEST(DistanceQuery, ACandidateListIsRefusedExactlyWhenItPassesItsCap) {
   }
 }
 
+// The prune's cone test without a list (DistanceQuery::normals_within_cone, which accepts
+// whole BVH children by their normal cones) against the list it stands for: the verdict of
+// testing each triangle of candidates(c, c_foot, reach) against the foot triangle's normal.
+// Each ball is also tested at angles just above and below its list's widest normal, where
+// a child accepted wrongly, or a margin on the wrong side, would flip the verdict.
+TEST(DistanceQuery, TheConeTestWithoutAListGivesTheListsVerdict) {
+  std::vector<Shape> solids = shapes();
+  solids.push_back({"icosphere_6", make_icosphere(0.8, 6)});  // 81,920 triangles: deep trees, wide children
+  solids.push_back({"ellipsoid_5", make_ellipsoid(1.0, 0.6, 0.35, 5)});
+  for (const Shape& shape : solids) {
+    const DistanceQuery query(shape.mesh);
+    const std::vector<Vec3> centres = random_points(query.bbox(), 150, 41);
+    const double L = query.bbox().longest_side();
+    CandidateSet list;
+    size_t within = 0, outside = 0, near_edge = 0;
+    for (const Vec3& c : centres) {
+      const ClosestPoint cc = query.closest_point(c);
+      if (!cc.inside) continue;
+      for (const double reach : {0.003, 0.02, 0.1}) {
+        ASSERT_TRUE(query.candidates(c, cc, reach * L, 10000000, list));
+        const Vec3& axis = query.face_normals()[static_cast<size_t>(cc.triangle)];
+        double widest_cos = 1.0;
+        for (const int32_t t : list.triangles) {
+          widest_cos = std::min(widest_cos, dot(query.face_normals()[static_cast<size_t>(t)], axis));
+        }
+        const auto list_verdict = [&](double angle) { return widest_cos >= std::cos(angle) + 1e-12; };
+        for (const double angle : {0.05, 0.3, 0.6}) {
+          const bool expected = list_verdict(angle);
+          ASSERT_EQ(query.normals_within_cone(c, cc, reach * L, angle), expected)
+              << shape.name << " reach " << reach << " angle " << angle;
+          (expected ? within : outside) += 1;
+        }
+        const double widest = std::acos(std::max(-1.0, std::min(1.0, widest_cos)));
+        if (widest > 1e-3 && widest < 1.4) {
+          for (const double angle : {widest * (1.0 + 1e-7), widest * (1.0 - 1e-7)}) {
+            ASSERT_EQ(query.normals_within_cone(c, cc, reach * L, angle), list_verdict(angle))
+                << shape.name << " reach " << reach << " at the list's widest normal " << widest;
+          }
+          ++near_edge;
+        }
+      }
+    }
+    EXPECT_GT(within, 20u) << shape.name;
+    EXPECT_GT(outside, 20u) << shape.name;
+    // Flat-faced solids have no widest normal strictly between 0 and 1.4 rad to probe.
+    if (shape.name != "box" && shape.name != "non_convex") EXPECT_GT(near_edge, 20u) << shape.name;
+  }
+}
+
 // Candidate lists (docs/detection.md): the candidate set of a ball holds the closest triangle of each of its
 // points.
 TEST(DistanceQuery, CandidateSetsOfABallGiveExactClosestPoints) {

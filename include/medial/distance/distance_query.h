@@ -130,6 +130,15 @@ class DistanceQuery {
   bool candidates(const Vec3& c, const ClosestPoint& c_foot, double reach, size_t max_count,
                   CandidateSet& out) const;
 
+  // The prune's cone test (docs/detection.md, "Prune") without a list, so without a cap:
+  // whether every triangle that candidates(c, c_foot, reach, ...) would list has its unit
+  // normal within max_angle of the normal of c_foot's triangle (cos at least cos(max_angle)
+  // + 1e-12, the list test's margin), and there is at least one. The walk stops at the
+  // first triangle outside the cone. Any axis proves the bound; this one needs no first
+  // pass, so where a list exists its own test (about its normals' mean) is the one used.
+  // Counted as a candidate list.
+  bool normals_within_cone(const Vec3& c, const ClosestPoint& c_foot, double reach, double max_angle) const;
+
   // Ray parity, majority of three fixed directions. Exact up to float ray casting.
   bool inside_by_parity(const Vec3& p) const;
 
