@@ -133,8 +133,8 @@ class DistanceQuery {
   // The prune's cone test (docs/detection.md, "Prune") without a list, so without a cap:
   // whether every triangle that candidates(c, c_foot, reach, ...) would list has its unit
   // normal within max_angle of the normal of c_foot's triangle (cos at least cos(max_angle)
-  // + 1e-12, the list test's margin), and there is at least one. The walk stops at the
-  // first triangle outside the cone. Any axis proves the bound; this one needs no first
+  // + 1e-12, the list test's margin); that range always holds c_foot's triangle. The walk
+  // stops at the first triangle outside the cone. Any axis proves the bound; this one needs no first
   // pass, so where a list exists its own test (about its normals' mean) is the one used.
   // Counted as a candidate list.
   bool normals_within_cone(const Vec3& c, const ClosestPoint& c_foot, double reach, double max_angle) const;
