@@ -396,41 +396,32 @@ void TriangleBvh::closest(const Vec3& p, double bound2, double margin, double& b
 
 bool TriangleBvh::normals_within_cone(const Vec3& c, const RangeTest& test, const std::vector<Vec3>& face_normal,
                                       const Vec3& axis, double max_angle) const {
-  if (root_ == kNone) return true;
-  const NodeKernels& kernels = node_kernels();
   const LaneKernels& lanes = lane_kernels();
   const double min_cos = std::cos(max_angle) + 1e-12;
   // A child within this angle of the axis, cone included, holds only normals whose
   // cosines exceed cos(max_angle) by about (max_angle - accept) sin(max_angle), here at
   // least 1e-11: far above min_cos's 1e-12 and the dot products' rounding.
   const double accept = max_angle - 1e-9 - 1e-11 / std::max(std::sin(std::min(max_angle, 1.5)), 1e-300);
-  int32_t stack[256];
-  size_t top = 0;
-  stack[top++] = root_;
-  while (top > 0) {
-    const int32_t ref = stack[--top];
-    if (ref < 0) {
-      const size_t g = static_cast<size_t>(-(ref + 1));
-      double d[kLanes];
-      int64_t pass[kLanes];
-      lanes.range_test(c, test, group_lanes(g), 1, d, pass);
-      const int32_t* tri = group_triangles(g);
-      for (size_t k = 0; k < kLanes; ++k) {
-        if (pass[k] && dot(face_normal[static_cast<size_t>(tri[k])], axis) < min_cos) return false;
-      }
-      continue;
-    }
-    const Node& node = nodes_[static_cast<size_t>(ref)];
-    const unsigned mask = kernels.range_mask(node, c, test);
-    for (size_t k = kWidth; k-- > 0;) {
-      if (!(mask & (1u << k))) continue;
-      const Vec3 n{node.n[0][k], node.n[1][k], node.n[2][k]};
-      const double spread = static_cast<double>(node.cone[k]);
-      if (spread < accept && TriangleBvhBuilder::angle_between(n, axis) + spread < accept) continue;
-      stack[top++] = node.child[k];
-    }
-  }
-  return true;
+  const auto inside_cone = [&](const Node& node, size_t k) {
+    const double spread = static_cast<double>(node.cone[k]);
+    const Vec3 n{node.n[0][k], node.n[1][k], node.n[2][k]};
+    return spread < accept && TriangleBvhBuilder::angle_between(n, axis) + spread < accept;
+  };
+  bool within = true;
+  walk_within(
+      c, test,
+      [&](size_t g) {
+        double d[kLanes];
+        int64_t pass[kLanes];
+        lanes.range_test(c, test, group_lanes(g), 1, d, pass);
+        const int32_t* tri = group_triangles(g);
+        for (size_t k = 0; k < kLanes; ++k) {
+          if (pass[k] && dot(face_normal[static_cast<size_t>(tri[k])], axis) < min_cos) within = false;
+        }
+        return !within;
+      },
+      inside_cone);
+  return within;
 }
 
 bool TriangleBvh::any_closer(const Vec3& p, double radius, double margin, double radius2) const {

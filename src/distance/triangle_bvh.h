@@ -84,7 +84,9 @@ class TriangleBvh {
   // in it that passes must. f returns true to stop the walk (a list that overflowed its
   // cap needs no more groups); a walk that is not stopped visits every such group.
   template <class F>
-  void for_each_group_within(const Vec3& c, const RangeTest& test, F&& f) const;
+  void for_each_group_within(const Vec3& c, const RangeTest& test, F&& f) const {
+    walk_within(c, test, f, [](const Node&, size_t) { return false; });
+  }
   // Whether every triangle t that may pass `test` from c (the groups for_each_group_within
   // visits, then the lanes' range test) has face_normal[t] . axis >= cos(max_angle) + 1e-12,
   // for a unit axis and max_angle > 0. The same verdict as testing those triangles one by
@@ -108,6 +110,10 @@ class TriangleBvh {
   // true to stop (triangle_bvh.cpp: closest() and any_closer()).
   template <class Leaf>
   void nearest_first(const Vec3& p, double bound2, Leaf&& leaf) const;
+  // The walk of for_each_group_within, which also leaves out child k of a node where
+  // skip(node, k) says its triangles need no visit (normals_within_cone's accepted cones).
+  template <class F, class Skip>
+  void walk_within(const Vec3& c, const RangeTest& test, F&& f, Skip&& skip) const;
 
   friend struct TriangleBvhBuilder;
 };
@@ -127,8 +133,8 @@ struct NodeKernels {
 };
 const NodeKernels& node_kernels();
 
-template <class F>
-void TriangleBvh::for_each_group_within(const Vec3& c, const RangeTest& test, F&& f) const {
+template <class F, class Skip>
+void TriangleBvh::walk_within(const Vec3& c, const RangeTest& test, F&& f, Skip&& skip) const {
   if (root_ == kNone) return;
   const NodeKernels& kernels = node_kernels();
   int32_t stack[256];
@@ -143,7 +149,7 @@ void TriangleBvh::for_each_group_within(const Vec3& c, const RangeTest& test, F&
     const Node& node = nodes_[static_cast<size_t>(ref)];
     const unsigned mask = kernels.range_mask(node, c, test);
     for (size_t k = kWidth; k-- > 0;) {
-      if (mask & (1u << k)) stack[top++] = node.child[k];
+      if ((mask & (1u << k)) && !skip(node, k)) stack[top++] = node.child[k];
     }
   }
 }

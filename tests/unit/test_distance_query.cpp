@@ -10,6 +10,7 @@
 #include <atomic>
 #include <functional>
 #include <random>
+#include <string>
 #include <thread>
 
 #include "medial/distance/distance_query.h"
@@ -250,7 +251,10 @@ TEST(DistanceQuery, TheConeTestWithoutAListGivesTheListsVerdict) {
     EXPECT_GT(within, 20u) << shape.name;
     EXPECT_GT(outside, 20u) << shape.name;
     // Flat-faced solids have no widest normal strictly between 0 and 1.4 rad to probe.
-    if (shape.name != "box" && shape.name != "non_convex") EXPECT_GT(near_edge, 20u) << shape.name;
+    const std::string name = shape.name;
+    if (name != "box" && name != "non_convex") {
+      EXPECT_GT(near_edge, 20u) << name;
+    }
   }
 }
 
