@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "distance/triangle_lanes.h"
+#include "medial/detect/detect_medial_voxels.h"
 #include "medial/distance/distance_query.h"
 #include "medial/grid/voxel_grid.h"
 #include "medial/mesh/read_mesh.h"
@@ -343,7 +344,42 @@ void candidates(benchmark::State& state, const std::string& name, Which which) {
   state.counters["set_size"] = built > 0.0 ? triangles / built : 0.0;
 }
 
-// Exact point-triangle tests as the list scans make them: every triangle of each medial
+// The prune's cone test (docs/detection.md, "Prune") for a block's ball (c, 3 rho) around
+// each point's voxel centre, theta_min = 0.3: over the BVH (DistanceQuery::normals_within_cone,
+// whole children accepted by their normal cones) or, `list`, by building the block's
+// witness-tested list (cap kMaxBlockCandidates) and testing its normals. Near the boundary
+// most balls pass (every triangle is visited or accepted); near the medial surface the
+// walk stops at the first normal outside the cone.
+void cone_test(benchmark::State& state, const std::string& name, Which which, bool list) {
+  const PointSet* set = point_set(name, which, state);
+  if (!set) return;
+  const BenchMesh& bm = *bench_mesh(name, state);
+  const double reach = 3.0 * bm.grid.circumradius(bm.grid.finest_level);
+  const double theta_min = 0.3;
+  std::vector<ClosestPoint> feet;
+  for (const QueryPoint& qp : set->points) feet.push_back(bm.query->closest_point(qp.centre));
+  const size_t n = set->points.size();
+  size_t i = 0;
+  int64_t within = 0;
+  CandidateSet out;
+  for (auto _ : state) {
+    const Vec3& c = set->points[i].centre;
+    bool pass = false;
+    if (list) {
+      pass = bm.query->candidates(c, feet[i], reach, medial::detail::kMaxBlockCandidates, out) &&
+             medial::normals_within_cone(bm.query->face_normals(), out.triangles, theta_min);
+    } else {
+      pass = bm.query->normals_within_cone(c, feet[i], reach, theta_min);
+    }
+    within += pass ? 1 : 0;
+    if (++i == n) i = 0;
+  }
+  finish(state, *set);
+  state.counters["within_fraction"] =
+      benchmark::Counter(static_cast<double>(within), benchmark::Counter::kAvgIterations);
+}
+
+// Exact point-triangle tests as the list scans make them:// Exact point-triangle tests as the list scans make them: every triangle of each medial
 // point's candidate set, one at a time (closest_point_on_triangle, the scalar test) or four
 // at a time in the lanes (src/distance/triangle_lanes.h; "portable", or the build this CPU
 // runs). Items are triangles, so items_per_second is the price of one test.
@@ -406,6 +442,8 @@ bool register_all() {
       benchmark::RegisterBenchmark(("DistanceQuery/closer_than_hit" + suffix).c_str(), closer_than, name, which,
                                    1.01);
       benchmark::RegisterBenchmark(("DistanceQuery/candidates" + suffix).c_str(), candidates, name, which);
+      benchmark::RegisterBenchmark(("DistanceQuery/cone_test" + suffix).c_str(), cone_test, name, which, false);
+      benchmark::RegisterBenchmark(("DistanceQuery/cone_test_list" + suffix).c_str(), cone_test, name, which, true);
     }
     benchmark::RegisterBenchmark(("TriangleTest/scalar/" + name).c_str(), triangle_tests, name, TriangleKernel::Scalar);
     benchmark::RegisterBenchmark(("TriangleTest/portable_lanes/" + name).c_str(), triangle_tests, name,
