@@ -13,6 +13,7 @@
 
 #include "medial/mesh/shell_nesting.h"
 #include "util/exact_predicates.h"
+#include "util/morton_code.h"
 
 namespace medial {
 
@@ -53,17 +54,6 @@ int32_t subtree_nodes(int32_t n) {
   return 1 + subtree_nodes(n / 2) + subtree_nodes(n - n / 2);
 }
 
-// 21 bits of each coordinate interleaved: the Morton code of a point of the unit cube.
-uint64_t spread_bits(uint64_t x) {
-  x &= 0x1fffff;
-  x = (x | x << 32) & 0x1f00000000ffffULL;
-  x = (x | x << 16) & 0x1f0000ff0000ffULL;
-  x = (x | x << 8) & 0x100f00f00f00f00fULL;
-  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
-  x = (x | x << 2) & 0x1249249249249249ULL;
-  return x;
-}
-
 // The broad phase: a bounding-volume hierarchy over the triangles' boxes, its prims in the
 // Morton order of their boxes' centres and each node's range split in halves (a linear BVH:
 // one parallel sort, then boxes bottom-up), joined with itself. Which tree it is changes no
@@ -101,9 +91,9 @@ class Bvh {
       for (size_t k = r.begin(); k != r.end(); ++k) {
         const Box& b = boxes_[static_cast<size_t>(prims_[k])];
         const Vec3 c = ((b.lo + b.hi) * 0.5 - centres.lo) * scale;
-        const uint64_t code = spread_bits(static_cast<uint64_t>(c.x)) | spread_bits(static_cast<uint64_t>(c.y)) << 1 |
-                              spread_bits(static_cast<uint64_t>(c.z)) << 2;
-        keyed[k] = {code, prims_[k]};
+        keyed[k] = {detail::morton_code(static_cast<uint64_t>(c.x), static_cast<uint64_t>(c.y),
+                                        static_cast<uint64_t>(c.z)),
+                    prims_[k]};
       }
     });
     tbb::parallel_sort(keyed.begin(), keyed.end());

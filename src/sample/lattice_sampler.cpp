@@ -40,6 +40,7 @@
 #include "medial/detect/detect_medial_voxels.h"
 #include "medial/errors.h"
 #include "util/concurrent_key_map.h"
+#include "util/morton_code.h"
 
 namespace medial::detail {
 
@@ -622,6 +623,31 @@ struct BlockTotals {
   std::vector<Flagged> flagged;
 };
 
+// The blocks' indices, each batch of kBatch (in voxel order) sorted by the Morton codes of
+// its voxels (distinct voxels: distinct codes). Consecutive blocks then lie near each other
+// in every direction, so that a thread's next queries walk BVH nodes and leaves it has just
+// read. The batches keep their blocks, so the same lattice points are shared; the order
+// only changes which block of a batch computes a shared point first, never the point's
+// result, so no output depends on it.
+std::vector<uint32_t> morton_order(const std::vector<VoxelIndex>& voxels) {
+  std::vector<std::pair<uint64_t, uint32_t>> keyed(voxels.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, voxels.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t n = r.begin(); n != r.end(); ++n) {
+      const VoxelIndex& v = voxels[n];
+      keyed[n] = {detail::morton_code(static_cast<uint64_t>(v[0]), static_cast<uint64_t>(v[1]),
+                                      static_cast<uint64_t>(v[2])),
+                  static_cast<uint32_t>(n)};
+    }
+  });
+  for (size_t begin = 0; begin < keyed.size(); begin += kBatch) {
+    const auto first = keyed.begin() + static_cast<std::ptrdiff_t>(begin);
+    tbb::parallel_sort(first, first + static_cast<std::ptrdiff_t>(std::min(kBatch, keyed.size() - begin)));
+  }
+  std::vector<uint32_t> order(voxels.size());
+  for (size_t n = 0; n < order.size(); ++n) order[n] = keyed[n].second;
+  return order;
+}
+
 // Every block examined (BlockSampler), in batches for the progress line and the sharing.
 void examine_blocks(const DistanceQuery& query, const MedialPointsOptions& options, const Tolerances& tolerances,
                     const ProgressCallback& progress, const DetectResult& detect,
@@ -630,22 +656,23 @@ void examine_blocks(const DistanceQuery& query, const MedialPointsOptions& optio
                     tbb::enumerable_thread_specific<std::vector<Hit>>& local_hits) {
   const CandidateVoxels& blocks = detect.candidates;
   const size_t n_blocks = blocks.size();
+  const std::vector<uint32_t> order = morton_order(blocks.voxel);
   // Shared per batch: a point shared with a block of the next batch is done twice, the same
   // in every run, and the table stays small.
   SharedLattice shared;
   for (size_t begin = 0; begin < n_blocks; begin += kBatch) {
     const size_t end = std::min(n_blocks, begin + kBatch);
     const size_t searched = static_cast<size_t>(
-        std::count_if(blocks.test.begin() + static_cast<std::ptrdiff_t>(begin),
-                      blocks.test.begin() + static_cast<std::ptrdiff_t>(end),
-                      [](VoxelTest t) { return t != VoxelTest::CountOnly; }));
+        std::count_if(order.begin() + static_cast<std::ptrdiff_t>(begin), order.begin() + static_cast<std::ptrdiff_t>(end),
+                      [&](uint32_t b) { return blocks.test[b] != VoxelTest::CountOnly; }));
     shared.reset(27 * searched, kDistinctLatticePoints * searched);
     tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 4), [&](const tbb::blocked_range<size_t>& r) {
       BlockSampler sampler(query, detect.grid, options, tolerances, shared);
       SampleCounts& local = counts.local();
       BlockTotals& t = totals.local();
       std::vector<Hit>& hits = local_hits.local();
-      for (size_t n = r.begin(); n != r.end(); ++n) {
+      for (size_t i = r.begin(); i != r.end(); ++i) {
+        const size_t n = order[i];
         const BlockOutcome o = sampler.examine(blocks.voxel[n], blocks.centre_foot[n],
                                                blocks.test[n] != VoxelTest::CountOnly, local, hits);
         t.blocks_pruned += o.block_pruned ? 1 : 0;
