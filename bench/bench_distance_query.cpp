@@ -379,7 +379,7 @@ void cone_test(benchmark::State& state, const std::string& name, Which which, bo
       benchmark::Counter(static_cast<double>(within), benchmark::Counter::kAvgIterations);
 }
 
-// Exact point-triangle tests as the list scans make them:// Exact point-triangle tests as the list scans make them: every triangle of each medial
+// Exact point-triangle tests as the list scans make them: every triangle of each medial
 // point's candidate set, one at a time (closest_point_on_triangle, the scalar test) or four
 // at a time in the lanes (src/distance/triangle_lanes.h; "portable", or the build this CPU
 // runs). Items are triangles, so items_per_second is the price of one test.

@@ -226,6 +226,21 @@ struct RangeSearch {
   detail::RangeTest test;
 };
 
+// The range test of candidates(c, c_foot, reach, ...): the ball (c, D(c) + 2 reach) padded
+// by the rounding margin, and the witness test with s = B(c).
+detail::RangeTest witness_range_test(const DistanceQuery::Impl& m, const ClosestPoint& c_foot, double reach) {
+  const double margin = m.cull_margin;
+  detail::RangeTest test;
+  test.witness = true;
+  test.s = c_foot.point;
+  test.witness_d2 = (c_foot.distance + margin) * (c_foot.distance + margin);
+  test.reach = reach + margin;
+  test.margin = margin;
+  const double padded = c_foot.distance + 2.0 * reach + margin;
+  test.radius2 = padded * padded;
+  return test;
+}
+
 // Ray parity: every hit is recorded and rejected so that traversal goes on.
 struct ParityContext {
   RTCIntersectContext context;  // first member: Embree hands us a pointer to it
@@ -707,13 +722,8 @@ bool DistanceQuery::candidates(const Vec3& c, double radius, size_t max_count, C
 bool DistanceQuery::candidates(const Vec3& c, const ClosestPoint& c_foot, double reach, size_t max_count,
                                CandidateSet& out) const {
   counters_->bump(Counters::kCandidateLists);
-  const double margin = impl_->cull_margin;
   RangeSearch search(impl_.get(), c, max_count);
-  search.test.witness = true;
-  search.test.s = c_foot.point;
-  search.test.witness_d2 = (c_foot.distance + margin) * (c_foot.distance + margin);
-  search.test.reach = reach + margin;
-  search.test.margin = margin;
+  search.test = witness_range_test(*impl_, c_foot, reach);
   return range_candidates(search, c_foot.distance + 2.0 * reach, out);
 }
 
@@ -724,18 +734,9 @@ bool DistanceQuery::normals_within_cone(const Vec3& c, const ClosestPoint& c_foo
   if (!(max_angle > 0.0) || c_foot.triangle < 0) return false;
   const Vec3& axis = m.face_normal[static_cast<size_t>(c_foot.triangle)];
   if (!(squared_norm(axis) > 0.0)) return false;
-  // The witness-tested range of candidates(c, c_foot, reach, ...), triangle for triangle.
-  // It is never empty: c_foot's triangle is in it.
-  const double margin = m.cull_margin;
-  detail::RangeTest test;
-  test.witness = true;
-  test.s = c_foot.point;
-  test.witness_d2 = (c_foot.distance + margin) * (c_foot.distance + margin);
-  test.reach = reach + margin;
-  test.margin = margin;
-  const double padded = c_foot.distance + 2.0 * reach + margin;
-  test.radius2 = padded * padded;
-  return m.exact_bvh.normals_within_cone(c, test, m.face_normal, axis, max_angle);
+  // The range of candidates(c, c_foot, reach, ...), triangle for triangle. It is never
+  // empty: c_foot's triangle is in it.
+  return m.exact_bvh.normals_within_cone(c, witness_range_test(m, c_foot, reach), m.face_normal, axis, max_angle);
 }
 
 bool DistanceQuery::closer_than(const Vec3& p, double radius, const CandidateSet* candidates) const {

@@ -38,6 +38,11 @@ size_t inner_nodes(size_t groups) {
   return n;
 }
 
+// The angle between two unit vectors, accurate near 0 (atan2 of the cross and dot
+// products, where acos of the dot loses half the digits): the normal cones' arithmetic,
+// when they are built and when a cone test reads them.
+double angle_between(const Vec3& a, const Vec3& b) { return std::atan2(norm(cross(a, b)), dot(a, b)); }
+
 }  // namespace
 
 struct TriangleBvhBuilder {
@@ -134,10 +139,6 @@ struct TriangleBvhBuilder {
     node.slab_lo[k] = begin < end ? lo : 0.0;
     node.slab_hi[k] = begin < end ? hi : 0.0;
   }
-
-  // The angle between two unit vectors, accurate near 0 (atan2 of the cross and dot
-  // products, where acos of the dot loses half the digits).
-  static double angle_between(const Vec3& a, const Vec3& b) { return std::atan2(norm(cross(a, b)), dot(a, b)); }
 
   // Child k's normal cone about its slab's unit n (set_slab first): from its triangles'
   // unit normals up to kSlabScan of them, else from its own children's cones (angle(n,
@@ -405,7 +406,7 @@ bool TriangleBvh::normals_within_cone(const Vec3& c, const RangeTest& test, cons
   const auto inside_cone = [&](const Node& node, size_t k) {
     const double spread = static_cast<double>(node.cone[k]);
     const Vec3 n{node.n[0][k], node.n[1][k], node.n[2][k]};
-    return spread < accept && TriangleBvhBuilder::angle_between(n, axis) + spread < accept;
+    return spread < accept && angle_between(n, axis) + spread < accept;
   };
   bool within = true;
   walk_within(
